@@ -1,0 +1,15 @@
+"""glove_estimators: visual-fidelity dataglove calibration as scikit-learn estimators.
+
+Implements Kahlesz, Zachmann and Klein, *Visual-fidelity dataglove
+calibration* (CGI 2004) and the two baselines it compares against.
+"""
+
+from ._version import __version__
+from .hand import CYBERGLOVE_18, CYBERGLOVE_22, DG5_16, GloveLayout, Sensor, get_layout
+from .recordings import LabelError, check_labels
+
+__all__ = [
+    "__version__",
+    "CYBERGLOVE_18", "CYBERGLOVE_22", "DG5_16", "GloveLayout", "Sensor", "get_layout",
+    "LabelError", "check_labels",
+]

@@ -1,0 +1,236 @@
+"""Glove layouts: which sensors a glove has, in which order, and what they measure.
+
+A layout is plain data. It is the one place that answers "which columns does
+this calibrator own?" (:meth:`GloveLayout.owned_by`), "which flex sensors
+neighbour this abduction sensor?" and "do this sensor's counts rise or fall as
+its joint bends?".
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+SensorKind = Literal["flex", "abduction", "thumb", "palm", "wrist"]
+Owner = Literal["flex", "abduction", "all"]
+Handedness = Literal["right", "left"]
+
+FINGERS = ("index", "middle", "ring", "pinky")
+
+#: Finger pairs in the label contract, each named nearer-the-thumb finger first.
+PAIRS = ("index_middle", "middle_ring", "ring_pinky")
+
+
+@dataclass(frozen=True)
+class Sensor:
+    """One sensor of a glove.
+
+    Parameters
+    ----------
+    name : str
+        Column name, e.g. ``"index_mpj"``.
+    kind : {"flex", "abduction", "thumb", "palm", "wrist"}
+        What the sensor bends with.
+    joint : str
+        The hand-model joint angle it drives (see :mod:`glove_estimators.hand`).
+    direction : {+1, -1}
+        +1 when the counts rise as the joint angle grows, -1 when they fall.
+        Abduction counts fall as the spread grows (paper, section 5.2.1).
+    neighbours : tuple of str, optional
+        For an abduction sensor between two fingers: the MPJ flex sensors of
+        those fingers, the finger nearer the thumb first.
+    pair : str, optional
+        For an abduction sensor between two fingers: the label-contract pair
+        name (``"index_middle"``, ...).
+    """
+
+    name: str
+    kind: SensorKind
+    joint: str
+    direction: int = 1
+    neighbours: tuple[str, str] | None = None
+    pair: str | None = None
+
+
+@dataclass(frozen=True)
+class GloveLayout:
+    """The sensors of one glove model, in wire and column order.
+
+    Parameters
+    ----------
+    name : str
+        Identifier, e.g. ``"cyberglove_22"``.
+    model : str
+        Human-readable glove model.
+    sensors : tuple of Sensor
+        In column order.
+    count_range : tuple of int
+        Smallest and largest raw count the glove can report.
+    handedness : {"right", "left"}
+        Which hand the glove is for. Sensor names and neighbour order do not
+        change with the hand; the kinematic model mirrors instead.
+
+    Examples
+    --------
+    >>> from glove_estimators import get_layout
+    >>> layout = get_layout("cyberglove_22")
+    >>> layout.n_sensors
+    22
+    >>> layout["ring_middle_abduction"].neighbours
+    ('middle_mpj', 'ring_mpj')
+    >>> layout.owned_by("abduction")
+    ('middle_index_abduction', 'ring_middle_abduction', 'pinky_ring_abduction')
+    """
+
+    name: str
+    model: str
+    sensors: tuple[Sensor, ...]
+    count_range: tuple[int, int] = (1, 254)
+    handedness: Handedness = "right"
+    _index: dict[str, int] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "_index", {s.name: i for i, s in enumerate(self.sensors)})
+        if len(self._index) != len(self.sensors):
+            raise ValueError(f"layout {self.name!r} has duplicate sensor names")
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Sensor names in column order."""
+        return tuple(s.name for s in self.sensors)
+
+    @property
+    def n_sensors(self) -> int:
+        return len(self.sensors)
+
+    def __getitem__(self, name: str) -> Sensor:
+        try:
+            return self.sensors[self._index[name]]
+        except KeyError:
+            raise KeyError(f"layout {self.name!r} has no sensor {name!r}; it has {', '.join(self.names)}") from None
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._index
+
+    def position(self, name: str) -> int:
+        """Column position of sensor ``name``."""
+        self[name]
+        return self._index[name]
+
+    def owned_by(self, owner: Owner) -> tuple[str, ...]:
+        """Names of the sensors a calibrator family owns (DESIGN.md section 3).
+
+        ``"abduction"`` is the finger abduction sensors (those with
+        neighbours), ``"flex"`` every other sensor, ``"all"`` everything.
+        """
+        if owner == "all":
+            return self.names
+        if owner == "abduction":
+            return tuple(s.name for s in self.sensors if s.neighbours is not None)
+        if owner == "flex":
+            return tuple(s.name for s in self.sensors if s.neighbours is None)
+        raise ValueError(f"owner must be 'flex', 'abduction' or 'all', got {owner!r}")
+
+    def with_handedness(self, handedness: Handedness) -> GloveLayout:
+        """The same layout for the other hand."""
+        if handedness not in ("right", "left"):
+            raise ValueError(f"handedness must be 'right' or 'left', got {handedness!r}")
+        return replace(self, handedness=handedness)
+
+
+def _cyberglove_sensors(with_dij: bool) -> tuple[Sensor, ...]:
+    # Abduction sensors read lower as the spread grows (paper 5.2.1); the bend
+    # sensors read higher as they bend. Thumb rotation and wrist yaw are taken
+    # to read the other way: that is our convention, not a vendor fact, and it
+    # keeps both directions exercised. A glove wired otherwise gets its own layout.
+    s = [
+        Sensor("thumb_rotation", "thumb", "thumb_rotation", -1),
+        Sensor("thumb_mpj", "thumb", "thumb_mpj_flexion", 1),
+        Sensor("thumb_ij", "thumb", "thumb_ij_flexion", 1),
+        Sensor("thumb_abduction", "thumb", "thumb_abduction", 1),
+    ]
+    pair_after = {"middle": ("middle_index_abduction", ("index_mpj", "middle_mpj"), "index_middle"),
+                  "ring": ("ring_middle_abduction", ("middle_mpj", "ring_mpj"), "middle_ring"),
+                  "pinky": ("pinky_ring_abduction", ("ring_mpj", "pinky_mpj"), "ring_pinky")}
+    for finger in FINGERS:
+        s.append(Sensor(f"{finger}_mpj", "flex", f"{finger}_mpj_flexion", 1))
+        s.append(Sensor(f"{finger}_pij", "flex", f"{finger}_pij_flexion", 1))
+        if with_dij:
+            s.append(Sensor(f"{finger}_dij", "flex", f"{finger}_dij_flexion", 1))
+        if finger in pair_after:
+            name, neighbours, pair = pair_after[finger]
+            s.append(Sensor(name, "abduction", f"{pair}_abduction", -1, neighbours, pair))
+    s += [
+        Sensor("palm_arch", "palm", "palm_arch", 1),
+        Sensor("wrist_pitch", "wrist", "wrist_pitch", 1),
+        Sensor("wrist_yaw", "wrist", "wrist_yaw", -1),
+    ]
+    return tuple(s)
+
+
+def _dg5_16_sensors() -> tuple[Sensor, ...]:
+    # Channel order from DESIGN.md section 4. Names follow our style; the
+    # 5DT "near"/"far" sensors are the MPJ and PIJ flexions. 5DT fibre sensors
+    # read higher as they bend; the abduction channels read lower with spread.
+    def flex(finger):
+        return [Sensor(f"{finger}_mpj", "flex", f"{finger}_mpj_flexion", 1),
+                Sensor(f"{finger}_pij", "flex", f"{finger}_pij_flexion", 1)]
+
+    return tuple(
+        [Sensor("thumb_mpj", "thumb", "thumb_mpj_flexion", 1),
+         Sensor("thumb_ij", "thumb", "thumb_ij_flexion", 1),
+         Sensor("thumb_abduction", "thumb", "thumb_abduction", 1)]
+        + flex("index")
+        + [Sensor("middle_index_abduction", "abduction", "index_middle_abduction", -1,
+                  ("index_mpj", "middle_mpj"), "index_middle")]
+        + flex("middle")
+        + [Sensor("ring_middle_abduction", "abduction", "middle_ring_abduction", -1,
+                  ("middle_mpj", "ring_mpj"), "middle_ring")]
+        + flex("ring")
+        + [Sensor("pinky_ring_abduction", "abduction", "ring_pinky_abduction", -1,
+                  ("ring_mpj", "pinky_mpj"), "ring_pinky")]
+        + flex("pinky")
+        + [Sensor("palm_arch", "palm", "palm_arch", 1),
+           Sensor("wrist_pitch", "wrist", "wrist_pitch", 1)]
+    )
+
+
+CYBERGLOVE_18 = GloveLayout("cyberglove_18", "CyberGlove I/II, 18 sensors", _cyberglove_sensors(False))
+CYBERGLOVE_22 = GloveLayout("cyberglove_22", "CyberGlove I/II, 22 sensors", _cyberglove_sensors(True))
+DG5_16 = GloveLayout("5dt_16", "5DT Data Glove 16", _dg5_16_sensors(), count_range=(0, 4095))
+
+LAYOUTS: dict[str, GloveLayout] = {lay.name: lay for lay in (CYBERGLOVE_18, CYBERGLOVE_22, DG5_16)}
+
+
+def get_layout(layout: str | GloveLayout, handedness: Handedness | None = None) -> GloveLayout:
+    """Look a layout up by name (``"cyberglove_18"``, ``"cyberglove_22"``, ``"5dt_16"``).
+
+    A :class:`GloveLayout` passes through. ``handedness`` returns the layout
+    for that hand.
+    """
+    if isinstance(layout, GloveLayout):
+        found = layout
+    else:
+        try:
+            found = LAYOUTS[layout]
+        except (KeyError, TypeError):
+            raise ValueError(f"unknown glove layout {layout!r}; choose one of {', '.join(LAYOUTS)}") from None
+    return found if handedness is None else found.with_handedness(handedness)
+
+
+def layout_for_width(n_columns: int) -> GloveLayout | None:
+    """The layout whose sensor count is ``n_columns``, or None.
+
+    Used to read an unnamed array (for example the ``"default"`` output of an
+    earlier pipeline step) in layout order.
+    """
+    for lay in LAYOUTS.values():
+        if lay.n_sensors == n_columns:
+            return lay
+    return None
+
+
+def layout_for_columns(columns) -> GloveLayout | None:
+    """The first layout (CyberGlove 18, CyberGlove 22, 5DT 16) that has every name in ``columns``."""
+    names = set(columns)
+    return next((lay for lay in LAYOUTS.values() if names <= set(lay.names)), None)
