@@ -9,3 +9,13 @@ __all__ = [
     "CYBERGLOVE_18", "CYBERGLOVE_22", "DG5_16", "FINGERS", "LAYOUTS", "PAIRS",
     "GloveLayout", "Sensor", "get_layout", "layout_for_columns", "layout_for_width",
 ]
+
+from ._model import (
+    DEFAULT_FINGER_BASES, DEFAULT_LIMITS, DEFAULT_LINK_LENGTHS, DIJ_PER_PIJ, FINGER_BASE_SOURCE,
+    HAND_FINGERS, LINK_LENGTH_SOURCE, HandModel, HandPose, JointLimit,
+)
+
+__all__ += [
+    "DEFAULT_FINGER_BASES", "DEFAULT_LIMITS", "DEFAULT_LINK_LENGTHS", "DIJ_PER_PIJ",
+    "FINGER_BASE_SOURCE", "HAND_FINGERS", "LINK_LENGTH_SOURCE", "HandModel", "HandPose", "JointLimit",
+]

@@ -1,0 +1,252 @@
+"""The kinematic hand of the paper's Fig. 1, its static constraints and forward kinematics.
+
+Joint angles are named like the calibrated glove columns (``index_mpj``,
+``middle_index_abduction``, ...) and given in degrees. The palm frame has its
+origin at the wrist, +x towards the fingers, +y towards the thumb of a right
+hand, and +z out of the back of the hand; a left hand is the mirror image in y.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import numpy as np
+import pandas as pd
+
+from ._layouts import FINGERS
+
+HAND_FINGERS = ("thumb",) + FINGERS
+
+
+@dataclass(frozen=True)
+class JointLimit:
+    """The static constraint of one joint angle (paper section 3), in degrees."""
+
+    low: float
+    high: float
+    source: str
+
+
+_GONIOMETRY = "typical adult active range of motion, rounded, as in clinical goniometry tables (AAOS)"
+_SPREAD = "our estimate of a comfortable maximal spread; measure it with a wedge when it matters"
+_OURS = "our estimate; no published norm matches this CyberGlove sensor"
+
+#: Default static hand constraints, per calibrated angle, with where each comes from.
+DEFAULT_LIMITS = MappingProxyType({
+    "thumb_rotation": JointLimit(0.0, 60.0, _OURS),
+    "thumb_mpj": JointLimit(0.0, 50.0, _GONIOMETRY),
+    "thumb_ij": JointLimit(0.0, 80.0, _GONIOMETRY),
+    "thumb_abduction": JointLimit(0.0, 70.0, _GONIOMETRY),
+    **{f"{f}_mpj": JointLimit(0.0, 90.0, _GONIOMETRY) for f in FINGERS},
+    **{f"{f}_pij": JointLimit(0.0, 100.0, _GONIOMETRY) for f in FINGERS},
+    **{f"{f}_dij": JointLimit(0.0, 80.0, _GONIOMETRY) for f in FINGERS},
+    "middle_index_abduction": JointLimit(0.0, 30.0, _SPREAD),
+    "ring_middle_abduction": JointLimit(0.0, 20.0, _SPREAD),
+    "pinky_ring_abduction": JointLimit(0.0, 30.0, _SPREAD),
+    "palm_arch": JointLimit(0.0, 30.0, _OURS),
+    "wrist_pitch": JointLimit(-70.0, 80.0, _GONIOMETRY + "; flexion positive"),
+    "wrist_yaw": JointLimit(-30.0, 20.0, _GONIOMETRY + "; radial deviation positive"),
+})
+
+_BUCHHOLZ = ("segment-length ratios to hand length after Buchholz, Armstrong and Goldstein (1992), "
+             "J. Biomech. 25(2), scaled to a 190 mm hand")
+
+#: Default link lengths in mm (proximal, middle, distal; thumb: metacarpal, proximal, distal).
+DEFAULT_LINK_LENGTHS = MappingProxyType({
+    "thumb": (47.7, 37.2, 30.0),
+    "index": (46.6, 27.2, 18.4),
+    "middle": (50.5, 32.3, 20.5),
+    "ring": (46.4, 31.4, 20.3),
+    "pinky": (38.8, 22.2, 17.7),
+})
+LINK_LENGTH_SOURCE = _BUCHHOLZ
+
+#: Finger-base transforms for a right hand: joint position (mm) in the palm
+#: frame and the base yaw (degrees) at zero abduction. Our estimates, placed so
+#: that the middle fingertip lands one hand length (190 mm) from the wrist.
+DEFAULT_FINGER_BASES = MappingProxyType({
+    "thumb": ((25.0, 22.0, -12.0), 35.0),
+    "index": ((84.0, 24.0, 0.0), 4.0),
+    "middle": ((87.0, 4.0, 0.0), 0.0),
+    "ring": ((82.0, -14.0, 0.0), -4.0),
+    "pinky": ((74.0, -31.0, 0.0), -9.0),
+})
+FINGER_BASE_SOURCE = "our estimates for a 190 mm adult hand (middle finger base 87 mm from the wrist)"
+
+#: The ratio DIJ/PIJ used when a glove has no DIJ sensor (a common animation coupling).
+DIJ_PER_PIJ = 2.0 / 3.0
+
+
+@dataclass(frozen=True)
+class HandPose:
+    """Joint positions from :meth:`HandModel.forward_kinematics`.
+
+    Attributes
+    ----------
+    joints : ndarray of shape (n_samples, 5, 4, 3)
+        Per finger (thumb, index, middle, ring, pinky): base joint, the next
+        two joints and the fingertip, in mm in the palm frame.
+    """
+
+    joints: np.ndarray
+
+    @property
+    def fingertips(self) -> np.ndarray:
+        """Fingertip positions, shape (n_samples, 5, 3)."""
+        return self.joints[:, :, -1, :]
+
+    def thumb_tip_distances(self) -> np.ndarray:
+        """Distance from the thumb tip to each fingertip (index..pinky), shape (n_samples, 4)."""
+        tips = self.fingertips
+        return np.linalg.norm(tips[:, 1:, :] - tips[:, :1, :], axis=-1)
+
+
+@dataclass(frozen=True)
+class HandModel:
+    """The articulated hand of the paper's Fig. 1.
+
+    Each finger has a proximal link with flexion and abduction, and middle and
+    distal links with flexion only. The middle finger has no abduction: the
+    CyberGlove measures only relative spreads, so the index, ring and pinky
+    abduct relative to it. The thumb has rotation, abduction, two flexions and
+    a non-measured twist about its metacarpal.
+
+    Parameters
+    ----------
+    limits : dict, optional
+        Overrides of the static constraints, ``{angle: (low, high)}``.
+    link_lengths : dict, optional
+        Overrides of :data:`DEFAULT_LINK_LENGTHS`, ``{finger: (l1, l2, l3)}``.
+    finger_bases : dict, optional
+        Overrides of :data:`DEFAULT_FINGER_BASES`.
+    handedness : {"right", "left"}
+    thumb_twist_per_rotation : float
+        The non-measured thumb twist, as a fraction of the thumb rotation.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from glove_estimators import HandModel
+    >>> hand = HandModel()
+    >>> hand.limit("index_mpj")
+    (0.0, 90.0)
+    >>> pose = hand.forward_kinematics(pd.DataFrame({"index_mpj": [0.0, 90.0]}))
+    >>> pose.fingertips.shape
+    (2, 5, 3)
+    >>> round(float(pose.fingertips[0, 1, 0] - pose.joints[0, 1, 0, 0]), 1)  # straight index
+    92.2
+    """
+
+    limits: dict = field(default_factory=dict)
+    link_lengths: dict = field(default_factory=dict)
+    finger_bases: dict = field(default_factory=dict)
+    handedness: str = "right"
+    thumb_twist_per_rotation: float = 0.0
+
+    def __post_init__(self):
+        if self.handedness not in ("right", "left"):
+            raise ValueError(f"handedness must be 'right' or 'left', got {self.handedness!r}")
+        for name, (low, high) in self.limits.items():
+            if name not in DEFAULT_LIMITS:
+                raise ValueError(f"unknown joint angle {name!r} in limits; known: {', '.join(DEFAULT_LIMITS)}")
+            if not low < high:
+                raise ValueError(f"limit of {name!r} must have low < high, got ({low}, {high})")
+
+    def limit(self, name: str) -> tuple[float, float]:
+        """Static constraint ``(low, high)`` of an angle in degrees, user overrides first."""
+        if name in self.limits:
+            low, high = self.limits[name]
+            return float(low), float(high)
+        try:
+            lim = DEFAULT_LIMITS[name]
+        except KeyError:
+            raise KeyError(f"no static constraint for {name!r}; known: {', '.join(DEFAULT_LIMITS)}") from None
+        return lim.low, lim.high
+
+    def _links(self, finger):
+        return np.asarray(self.link_lengths.get(finger, DEFAULT_LINK_LENGTHS[finger]), dtype=float)
+
+    def _base(self, finger):
+        position, yaw = self.finger_bases.get(finger, DEFAULT_FINGER_BASES[finger])
+        return np.asarray(position, dtype=float), np.deg2rad(yaw)
+
+    def forward_kinematics(self, angles) -> HandPose:
+        """Joint and fingertip positions for N samples of joint angles.
+
+        Parameters
+        ----------
+        angles : pandas.DataFrame or mapping of str to array-like
+            Angles in degrees, columns named like the calibrated glove
+            columns. Missing angles are taken as 0, except a missing DIJ,
+            which follows its PIJ (:data:`DIJ_PER_PIJ`), as on 18-sensor gloves.
+
+        Returns
+        -------
+        HandPose
+        """
+        if isinstance(angles, pd.DataFrame):
+            columns = {c: angles[c].to_numpy(dtype=float) for c in angles.columns}
+            n = len(angles)
+        else:
+            columns = {k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in angles.items()}
+            n = max((len(v) for v in columns.values()), default=1)
+
+        def angle(name):
+            return np.deg2rad(np.broadcast_to(columns.get(name, 0.0), (n,)))
+
+        joints = np.empty((n, 5, 4, 3))
+        joints[:, 0] = self._thumb_chain(angle)
+        arch = angle("palm_arch")
+        spread_im, spread_mr, spread_rp = (angle(a) for a in (
+            "middle_index_abduction", "ring_middle_abduction", "pinky_ring_abduction"))
+        abduction = {"index": spread_im, "middle": np.zeros(n), "ring": -spread_mr, "pinky": -(spread_mr + spread_rp)}
+        # The palm arch curls the ulnar side of the palm: the pinky base rolls by the whole angle, the ring by half.
+        roll = {"index": np.zeros(n), "middle": np.zeros(n), "ring": arch / 2, "pinky": arch}
+        for k, finger in enumerate(FINGERS, start=1):
+            pij = angle(f"{finger}_pij")
+            dij = angle(f"{finger}_dij") if f"{finger}_dij" in columns else DIJ_PER_PIJ * pij
+            flex = np.cumsum(np.stack([angle(f"{finger}_mpj"), pij, dij], axis=1), axis=1)
+            base, yaw0 = self._base(finger)
+            joints[:, k] = _planar_chain(base, yaw0 + abduction[finger], roll[finger], flex, self._links(finger))
+        if self.handedness == "left":
+            joints[..., 1] *= -1.0
+        return HandPose(joints)
+
+    def _thumb_chain(self, angle):
+        rotation = angle("thumb_rotation")
+        base, yaw0 = self._base("thumb")
+        yaw = yaw0 + angle("thumb_abduction")
+        twist = self.thumb_twist_per_rotation * rotation
+        flex = np.cumsum(np.stack([np.zeros_like(yaw), angle("thumb_mpj"), angle("thumb_ij")], axis=1), axis=1)
+        # Thumb frame: roll about the palm x axis (rotation), yaw in the palm
+        # plane (abduction), then twist about the metacarpal; the thumb flexes
+        # about its local z axis towards the ulnar side, which the roll turns palmwards.
+        local = np.stack([np.cos(flex), -np.sin(flex), np.zeros_like(flex)], axis=-1)  # (n, 3, 3)
+        local = _rotate_x(local, twist[:, None])
+        local = _rotate_z(local, yaw[:, None])
+        local = _rotate_x(local, rotation[:, None])
+        lengths = self._links("thumb")
+        steps = local * lengths[None, :, None]
+        return base + np.concatenate([np.zeros((len(yaw), 1, 3)), np.cumsum(steps, axis=1)], axis=1)
+
+
+def _rotate_x(v, a):
+    c, s = np.cos(a), np.sin(a)
+    return np.stack([v[..., 0], c * v[..., 1] - s * v[..., 2], s * v[..., 1] + c * v[..., 2]], axis=-1)
+
+
+def _rotate_z(v, a):
+    c, s = np.cos(a), np.sin(a)
+    return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1], v[..., 2]], axis=-1)
+
+
+def _planar_chain(base, yaw, roll, cumulative_flex, lengths):
+    """Joints of a finger whose links flex in one plane, turned by ``yaw`` about z and ``roll`` about x."""
+    n = len(yaw)
+    # In the finger's own plane flexion bends the links towards the palm (-z).
+    local = np.stack([np.cos(cumulative_flex), np.zeros_like(cumulative_flex), -np.sin(cumulative_flex)], axis=-1)
+    local = _rotate_z(local, yaw[:, None])
+    local = _rotate_x(local, roll[:, None])
+    steps = local * lengths[None, :, None]
+    return base + np.concatenate([np.zeros((n, 1, 3)), np.cumsum(steps, axis=1)], axis=1)

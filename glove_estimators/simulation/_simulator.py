@@ -1,0 +1,526 @@
+"""A seeded simulator of a user wearing a glove and recording the paper's calibration protocol.
+
+The simulator is what every calibrator is judged on until real recordings
+exist, so its physics is written down in one frozen place
+(:class:`GlovePhysics`, registered as ``"v1"`` in :data:`PHYSICS`) and every
+parameter says what real effect it stands for.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import least_squares
+
+from ..hand._layouts import FINGERS, PAIRS, GloveLayout, get_layout
+from ..hand._model import DEFAULT_LIMITS, DIJ_PER_PIJ, HandModel
+from ..recordings._labels import TRUE_PREFIX
+
+#: Every joint angle the simulated hand has, named like the 22-sensor glove columns.
+ANGLES = tuple(DEFAULT_LIMITS)
+_PAIR_FINGERS = {"index_middle": ("index", "middle"), "middle_ring": ("middle", "ring"),
+                 "ring_pinky": ("ring", "pinky")}
+_PAIR_SENSOR = {"index_middle": "middle_index_abduction", "middle_ring": "ring_middle_abduction",
+                "ring_pinky": "pinky_ring_abduction"}
+
+
+@dataclass(frozen=True)
+class GlovePhysics:
+    """How the simulated glove turns joint angles into counts (8-bit scale).
+
+    Counts are given for an 8-bit glove; a 12-bit glove scales them by its
+    count range. Per-donning draws vary gains and offsets; the directions come
+    from the layout.
+
+    Attributes
+    ----------
+    noise_counts : float
+        Standard deviation of the electrical noise, before quantisation.
+    flex_gain : dict
+        Counts per degree by joint family; the paper's Table 1 workspaces
+        (118-135 counts for 90 degrees of MPJ) give about 1.4.
+    gain_variation : float
+        Relative standard deviation of every gain between donnings.
+    flex_abduction_coupling : float
+        MPJ counts per degree of that finger's abduction: the flex sensor is
+        stretched a little when the finger spreads (paper section 4.1).
+    flex_neighbour_coupling : float
+        MPJ counts per degree of the neighbouring fingers' mean MPJ flexion.
+    abduction_gain : float
+        Abduction counts per degree of spread at zero flexion.
+    abduction_gain_flex_drop : float
+        Fraction by which the abduction gain falls at 90 degrees of mean
+        neighbour flexion: the taut sensor over bent knuckles responds less.
+        This is outside (s_abd, s_left, s_right), so no calibration built on
+        those three readings can be exact away from zero abduction.
+    stretch_linear, stretch_quadratic, stretch_interaction : float
+        The abduction sensor's stretch by its two neighbouring MPJ flexions,
+        ``l*(tL+tR) + q*(tL^2+tR^2) + i*tL*tR`` counts (t in degrees).
+    stretch_scale : dict
+        Per pair, scales the stretch to match the paper's Table 3 spread of
+        couplings (index-middle much weaker than the other two).
+    stretch_asymmetry : float
+        Relative standard deviation of the left/right stretch terms between donnings.
+    pij_coupling : float
+        Abduction counts per degree of the two neighbouring PIJ flexions:
+        another input the isosurface cannot see.
+    still_finger_leak : float
+        Fraction of the moving finger's flexion that the finger asked to stay
+        still follows anyway (paper section 4.1: "one tends to unwillingly change").
+    still_finger_drift_deg : float
+        Amplitude of the slow wander of a finger held still.
+    abduction_wobble_deg : float
+        Standard deviation of the true abduction around its nominal value
+        during zero and wedge trajectories.
+    """
+
+    noise_counts: float = 0.6
+    flex_gain: dict = field(default_factory=lambda: {
+        "mpj": 1.45, "pij": 1.2, "dij": 1.1, "thumb": 1.4, "palm": 1.5, "wrist": 0.9})
+    gain_variation: float = 0.08
+    flex_abduction_coupling: float = 0.35
+    flex_neighbour_coupling: float = 0.04
+    abduction_gain: float = 3.75
+    abduction_gain_flex_drop: float = 0.4
+    stretch_linear: float = 0.6
+    stretch_quadratic: float = 0.004
+    stretch_interaction: float = 0.006
+    stretch_scale: dict = field(default_factory=lambda: {
+        "index_middle": 0.33, "middle_ring": 0.38, "ring_pinky": 0.66})
+    stretch_asymmetry: float = 0.15
+    pij_coupling: float = 0.05
+    still_finger_leak: float = 0.04
+    still_finger_drift_deg: float = 1.5
+    abduction_wobble_deg: float = 0.5
+
+
+#: Named physics versions. The calibrator issues are judged on "v1"; a change
+#: to the physics gets a new name and leaves the old one here.
+PHYSICS = MappingProxyType({"v1": GlovePhysics()})
+
+
+@dataclass(frozen=True)
+class ProtocolTiming:
+    """Durations of the recorded motions, in seconds."""
+
+    hold: float = 1.5
+    trajectory: float = 4.0
+    cycles: int = 2
+    sweep: float = 4.0
+    hold_still: float = 4.0
+    contact: float = 1.5
+    free: float = 6.0
+
+
+class GloveSimulator:
+    """One simulated user wearing one simulated glove (one donning).
+
+    Parameters
+    ----------
+    layout : str or GloveLayout
+    handedness : {"right", "left"}
+    seed : int
+        Seeds the user, the donning and every recording, so that the same
+        arguments always give the same samples.
+    physics : str or GlovePhysics
+        ``"v1"`` (the default) or a custom :class:`GlovePhysics`.
+    sample_rate_hz : float
+
+    Examples
+    --------
+    >>> from glove_estimators.simulation import GloveSimulator
+    >>> sim = GloveSimulator("cyberglove_18", seed=1)
+    >>> X, y = sim.record_session(n_repetitions=1)
+    >>> X.shape[1], sorted(set(y["motion"]))[:3]
+    (18, ['abduct_sweep', 'contact', 'fist'])
+    >>> bool(X.min().min() >= 1 and X.max().max() <= 254)
+    True
+    """
+
+    def __init__(self, layout="cyberglove_22", handedness="right", seed=0, physics="v1", sample_rate_hz=100.0):
+        self.layout: GloveLayout = get_layout(layout, handedness)
+        self.physics: GlovePhysics = PHYSICS[physics] if isinstance(physics, str) else physics
+        self.physics_name = physics if isinstance(physics, str) else "custom"
+        self.seed = int(seed)
+        self.sample_rate_hz = float(sample_rate_hz)
+        self.hand = HandModel(handedness=handedness)
+        rng = np.random.default_rng([self.seed, 0])
+        self.user = _draw_user(rng)
+        self.donning = _draw_donning(rng, self.layout, self.physics)
+
+    # -- the sensor model -------------------------------------------------
+
+    @property
+    def count_scale(self) -> float:
+        """Counts of this glove per 8-bit count."""
+        return (self.layout.count_range[1] + 1) / 256.0
+
+    def noise_free_counts(self, angles: dict[str, np.ndarray]) -> pd.DataFrame:
+        """Sensor readings without noise, quantisation or clipping, for true angles in degrees."""
+        p, d = self.physics, self.donning
+        out = {}
+        for sensor in self.layout.sensors:
+            name = sensor.name
+            if sensor.neighbours is None:
+                value = d["offset"][name] + sensor.direction * d["gain"][name] * angles[name]
+                if name.endswith("_mpj") and name.split("_")[0] in FINGERS:
+                    finger = name.split("_")[0]
+                    coupling = (p.flex_abduction_coupling * np.abs(_finger_abduction(angles, finger))
+                                + p.flex_neighbour_coupling * _neighbour_flexion(angles, finger))
+                    value = value + sensor.direction * coupling
+            else:
+                value = d["offset"][name] + sensor.direction * self._abduction_response(sensor.pair, angles)
+            out[name] = value * self.count_scale
+        return pd.DataFrame(out)
+
+    def _abduction_response(self, pair, angles):
+        """Counts (8-bit scale, before the direction) that spread and stretch add to the flat reading."""
+        p, d = self.physics, self.donning
+        left, right = _PAIR_FINGERS[pair]
+        t_left, t_right = angles[f"{left}_mpj"], angles[f"{right}_mpj"]
+        gain = d["abduction_gain"][pair] * (1.0 - p.abduction_gain_flex_drop * (t_left + t_right) / 180.0)
+        spread = gain * angles[_PAIR_SENSOR[pair]]
+        pij = p.pij_coupling * (angles[f"{left}_pij"] + angles[f"{right}_pij"])
+        return spread + self._stretch(pair, t_left, t_right) + pij
+
+    def _stretch(self, pair, t_left, t_right):
+        p, (a_left, a_right) = self.physics, self.donning["asymmetry"][pair]
+        scale = p.stretch_scale[pair]
+        return scale * (p.stretch_linear * (a_left * t_left + a_right * t_right)
+                        + p.stretch_quadratic * (a_left * t_left ** 2 + a_right * t_right ** 2)
+                        + p.stretch_interaction * t_left * t_right)
+
+    def true_zero_abduction_reading(self, pair: str, s_left, s_right) -> np.ndarray:
+        """The oracle S0: the abduction reading at zero abduction for the given MPJ readings.
+
+        It inverts the two flex readings through their true gains and offsets
+        (ignoring their small couplings) and leaves out the PIJ term, which
+        no function of (s_left, s_right) can know.
+        """
+        sensor = self.layout[_PAIR_SENSOR[pair]]
+        thetas = []
+        for name, s in zip(sensor.neighbours, (s_left, s_right), strict=True):
+            flex = self.layout[name]
+            raw = np.asarray(s, dtype=float) / self.count_scale
+            thetas.append((raw - self.donning["offset"][name]) / (flex.direction * self.donning["gain"][name]))
+        reading = self.donning["offset"][sensor.name] + sensor.direction * self._stretch(pair, *thetas)
+        return reading * self.count_scale
+
+    def true_abduction_gain(self, pair: str) -> float:
+        """Degrees per count of the pair's abduction sensor at zero flexion (the gain of Eq. 2)."""
+        sensor = self.layout[_PAIR_SENSOR[pair]]
+        return -sensor.direction / (self.donning["abduction_gain"][pair] * self.count_scale)
+
+    def sense(self, angles: dict[str, np.ndarray], rng: np.random.Generator) -> pd.DataFrame:
+        """Noisy, quantised, clipped counts for true angles."""
+        clean = self.noise_free_counts(angles)
+        noisy = clean + rng.normal(0.0, self.physics.noise_counts * self.count_scale, clean.shape)
+        low, high = self.layout.count_range
+        return noisy.round().clip(low, high).astype(float)
+
+    # -- the protocol -----------------------------------------------------
+
+    def record_session(self, n_repetitions=5, wedge_deg=25.0, timing=ProtocolTiming(), include=None):
+        """Record the calibration protocol ``n_repetitions`` times.
+
+        Each repetition records ``flat``, ``fist`` and ``spread``; for every
+        pair ``zero_left``/``zero_both``/``zero_right`` and the same three with
+        a wedge of ``wedge_deg`` degrees; then ``abduct_sweep``, ``hold_still``
+        for each finger, ``contact`` for each finger and ``free`` movement.
+
+        Parameters
+        ----------
+        n_repetitions : int
+            At least 5 by default, so that 5-fold cross-validation over
+            repetitions works.
+        wedge_deg : float
+        timing : ProtocolTiming
+        include : sequence of str, optional
+            Record only these motions.
+
+        Returns
+        -------
+        X : pandas.DataFrame
+            Raw counts, one column per sensor in layout order, indexed by time
+            in seconds; metadata in ``X.attrs``.
+        y : pandas.DataFrame
+            Labels per DESIGN.md section 3, with ``true_<sensor>`` columns.
+        """
+        builder = _Recorder(self, timing, wedge_deg)
+        for rep in range(n_repetitions):
+            rng = np.random.default_rng([self.seed, 1, rep])
+            for motion, kwargs in builder.protocol():
+                if include is None or motion in include:
+                    builder.record(motion, rep, rng, **kwargs)
+        return builder.finish()
+
+
+def simulate_session(layout="cyberglove_22", handedness="right", seed=0, n_repetitions=5, wedge_deg=25.0,
+                     physics="v1", sample_rate_hz=100.0):
+    """Simulate a whole calibration session: ``GloveSimulator(...).record_session(...)``.
+
+    Examples
+    --------
+    >>> from glove_estimators import simulate_session
+    >>> X, y = simulate_session("cyberglove_22", seed=3, n_repetitions=1)
+    >>> list(X.columns[:3])
+    ['thumb_rotation', 'thumb_mpj', 'thumb_ij']
+    >>> X.attrs["layout"], X.attrs["handedness"]
+    ('cyberglove_22', 'right')
+    """
+    sim = GloveSimulator(layout, handedness, seed, physics, sample_rate_hz)
+    return sim.record_session(n_repetitions=n_repetitions, wedge_deg=wedge_deg)
+
+
+# -- users and donnings ---------------------------------------------------
+
+def _draw_user(rng):
+    """The user's own hand: how far they really flex in a fist and spread in the spread posture."""
+    fist = {}
+    for f in FINGERS:
+        fist[f"{f}_mpj"] = rng.normal(86.0, 3.0)
+        fist[f"{f}_pij"] = rng.normal(96.0, 3.0)
+        fist[f"{f}_dij"] = rng.normal(68.0, 4.0)
+    fist.update(thumb_mpj=rng.normal(44.0, 3.0), thumb_ij=rng.normal(70.0, 4.0), thumb_rotation=rng.normal(35.0, 4.0),
+                thumb_abduction=rng.normal(15.0, 3.0), palm_arch=rng.normal(24.0, 3.0))
+    spread = {"middle_index_abduction": rng.normal(28.0, 2.0), "ring_middle_abduction": rng.normal(19.0, 1.5),
+              "pinky_ring_abduction": rng.normal(27.0, 2.0)}
+    return {"fist": fist, "spread": spread}
+
+
+def _draw_donning(rng, layout, physics):
+    """Gains, offsets and asymmetries of this donning of the glove, in 8-bit counts."""
+    gain, offset = {}, {}
+    for sensor in layout.sensors:
+        name = sensor.name
+        if sensor.neighbours is not None:
+            # The flat reading sits high, leaving room for spread and stretch to pull it down.
+            offset[name] = 254.0 - rng.uniform(10.0, 28.0) if sensor.direction < 0 else rng.uniform(10.0, 28.0)
+            continue
+        family = name.rsplit("_", 1)[-1] if sensor.kind == "flex" else sensor.kind
+        g = physics.flex_gain[family] * (1.0 + physics.gain_variation * rng.standard_normal())
+        low, high = DEFAULT_LIMITS[name].low, DEFAULT_LIMITS[name].high
+        span = g * (high - low)
+        lowest = rng.uniform(12.0, max(12.0, 242.0 - span))
+        # Place the count of the lower joint limit so that the whole range stays in 1..254.
+        offset[name] = (lowest - g * low) if sensor.direction > 0 else (lowest + span + g * low)
+        gain[name] = g
+    abduction_gain = {pair: physics.abduction_gain * (1.0 + physics.gain_variation * rng.standard_normal())
+                      for pair in PAIRS}
+    asymmetry = {pair: tuple(1.0 + physics.stretch_asymmetry * rng.standard_normal(2)) for pair in PAIRS}
+    return {"gain": gain, "offset": offset, "abduction_gain": abduction_gain, "asymmetry": asymmetry}
+
+
+def _finger_abduction(angles, finger):
+    spread_im, spread_mr, spread_rp = (angles[s] for s in _PAIR_SENSOR.values())
+    return {"index": spread_im, "middle": (spread_im + spread_mr) / 2, "ring": spread_mr, "pinky": spread_rp}[finger]
+
+
+def _neighbour_flexion(angles, finger):
+    k = FINGERS.index(finger)
+    neighbours = [FINGERS[j] for j in (k - 1, k + 1) if 0 <= j < len(FINGERS)]
+    return np.mean([angles[f"{f}_mpj"] for f in neighbours], axis=0)
+
+
+# -- motions ---------------------------------------------------------------
+
+def _bumps(n, cycles):
+    """0 → 1 → 0, ``cycles`` times, smoothly (a raised cosine)."""
+    t = np.linspace(0.0, 1.0, n)
+    return 0.5 * (1.0 - np.cos(2.0 * np.pi * cycles * t))
+
+
+def _smooth_noise(rng, n, rate, amplitude, bandwidth_hz=0.5):
+    """Band-limited wander: a few random sinusoids below ``bandwidth_hz``."""
+    t = np.arange(n) / rate
+    freqs = rng.uniform(0.05, bandwidth_hz, 3)
+    phases = rng.uniform(0, 2 * np.pi, 3)
+    return amplitude * np.sin(2 * np.pi * freqs[:, None] * t + phases[:, None]).sum(axis=0) / np.sqrt(1.5)
+
+
+class _Recorder:
+    """Accumulates labelled segments of true angles, then senses them all at once."""
+
+    def __init__(self, sim: GloveSimulator, timing: ProtocolTiming, wedge_deg: float):
+        self.sim, self.timing, self.wedge = sim, timing, float(wedge_deg)
+        self.segments, self.labels, self.nominals = [], [], []
+        self.sense_rng = np.random.default_rng([sim.seed, 2])
+
+    def protocol(self):
+        yield "flat", {}
+        yield "fist", {}
+        yield "spread", {}
+        for pair in PAIRS:
+            for kind in ("zero", "wedge"):
+                for side in ("left", "both", "right"):
+                    yield f"{kind}_{side}", {"pair": pair}
+        yield "abduct_sweep", {}
+        for finger in FINGERS:
+            yield "hold_still", {"finger": finger}
+        for finger in FINGERS:
+            yield "contact", {"finger": finger}
+        yield "free", {}
+
+    def n(self, seconds):
+        return max(2, int(round(seconds * self.sim.sample_rate_hz)))
+
+    def rest(self, n, rng):
+        """The relaxed flat hand, with the small tremor a real hand has."""
+        angles = {a: np.zeros(n) for a in ANGLES}
+        for a in ("thumb_rotation", "thumb_abduction", "thumb_mpj", "thumb_ij"):
+            angles[a] = np.full(n, rng.uniform(0.0, 4.0))
+        for a in ANGLES:
+            angles[a] = angles[a] + _smooth_noise(rng, n, self.sim.sample_rate_hz, 0.3)
+        return angles
+
+    def record(self, motion, rep, rng, pair="", finger=""):
+        p, user = self.sim.physics, self.sim.user
+        nominal = {}
+        if motion in ("flat", "fist", "spread"):
+            n = self.n(self.timing.hold)
+            angles = self.rest(n, rng)
+            if motion == "flat":
+                nominal = {a: 0.0 for a in ANGLES}
+            elif motion == "fist":
+                for a, v in user["fist"].items():
+                    angles[a] = angles[a] + v
+                # Protocol defaults from the static constraints; the user's real fist differs a little.
+                nominal = {a: DEFAULT_LIMITS[a].high for a in user["fist"]
+                           if a not in ("thumb_rotation", "thumb_abduction")}
+                nominal.update({a: 0.0 for a in _PAIR_SENSOR.values()})
+            else:
+                for a, v in user["spread"].items():
+                    angles[a] = angles[a] + v
+                # The spread is measured (with a wedge or a goniometer) to the nearest degree.
+                nominal = {a: float(np.round(v)) for a, v in user["spread"].items()}
+                nominal.update({f"{f}_mpj": 0.0 for f in FINGERS})
+        elif motion.startswith(("zero_", "wedge_")):
+            kind, side = motion.split("_")
+            n = self.n(self.timing.trajectory)
+            angles = self.rest(n, rng)
+            abduction = 0.0 if kind == "zero" else self.wedge
+            amplitude = 1.0 if kind == "zero" else 0.8  # a wedge between the fingers stops a full clench
+            profile = _bumps(n, self.timing.cycles) * amplitude * rng.uniform(0.92, 1.0)
+            left, right = _PAIR_FINGERS[pair]
+            moving = {"left": [left], "right": [right], "both": list(FINGERS)}[side]
+            for f in moving:
+                mpj = user["fist"][f"{f}_mpj"] * profile
+                angles[f"{f}_mpj"] += mpj
+                # Along a table edge the finger stays nearly straight; in a fist it curls.
+                angles[f"{f}_pij"] += mpj * (1.1 if side == "both" else 0.3)
+                angles[f"{f}_dij"] += DIJ_PER_PIJ * mpj * (1.1 if side == "both" else 0.3)
+            if side == "both":
+                angles["thumb_mpj"] += 0.5 * user["fist"]["thumb_mpj"] * profile
+            else:
+                still = right if side == "left" else left
+                leak = p.still_finger_leak * angles[f"{moving[0]}_mpj"]
+                drift = np.abs(_smooth_noise(rng, n, self.sim.sample_rate_hz, p.still_finger_drift_deg))
+                angles[f"{still}_mpj"] += leak + drift
+            sensor = _PAIR_SENSOR[pair]
+            angles[sensor] += abduction + rng.normal(0.0, p.abduction_wobble_deg) \
+                + _smooth_noise(rng, n, self.sim.sample_rate_hz, p.abduction_wobble_deg / 2)
+            nominal = {sensor: abduction}
+        elif motion == "abduct_sweep":
+            n = self.n(self.timing.sweep)
+            angles = self.rest(n, rng)
+            profile = _bumps(n, self.timing.cycles)
+            for a, v in user["spread"].items():
+                angles[a] += v * profile
+            for f in FINGERS:
+                angles[f"{f}_mpj"] += np.abs(_smooth_noise(rng, n, self.sim.sample_rate_hz, 1.0))
+            nominal = {f"{f}_mpj": 0.0 for f in FINGERS}
+        elif motion == "hold_still":
+            n = self.n(self.timing.hold_still)
+            angles = self._free_angles(n, rng)
+            angles[f"{finger}_mpj"] = np.abs(_smooth_noise(rng, n, self.sim.sample_rate_hz, p.still_finger_drift_deg))
+            angles[f"{finger}_mpj"] += p.still_finger_leak * _neighbour_flexion(angles, finger)
+            nominal = {f"{finger}_mpj": 0.0}
+        elif motion == "contact":
+            n = self.n(self.timing.contact)
+            angles = self.rest(n, rng)
+            pose = self._contact_pose(finger, rng)
+            for a, v in pose.items():
+                angles[a] = angles[a] + v
+        elif motion == "free":
+            angles = self._free_angles(self.n(self.timing.free), rng)
+        else:
+            raise ValueError(f"unknown motion {motion!r}")
+        self._clip_to_limits(angles)
+        self.segments.append(angles)
+        self.labels.append((motion, pair, finger, rep, len(angles[ANGLES[0]])))
+        self.nominals.append(nominal)
+
+    def _free_angles(self, n, rng):
+        angles = {}
+        for a in ANGLES:
+            low, high = DEFAULT_LIMITS[a].low, DEFAULT_LIMITS[a].high
+            wander = np.tanh(_smooth_noise(rng, n, self.sim.sample_rate_hz, 1.2, bandwidth_hz=0.4))
+            angles[a] = low + (high - low) * 0.5 * (1.0 + wander)
+        # Flexed fingers cannot spread far: the collateral ligaments tighten.
+        for pair, sensor in _PAIR_SENSOR.items():
+            left, right = _PAIR_FINGERS[pair]
+            angles[sensor] *= 1.0 - 0.7 * (angles[f"{left}_mpj"] + angles[f"{right}_mpj"]) / 180.0
+        return angles
+
+    def _contact_pose(self, finger, rng):
+        """Thumb and finger angles that bring the thumb tip onto the fingertip."""
+        names = ["thumb_rotation", "thumb_abduction", "thumb_mpj", "thumb_ij", f"{finger}_mpj", f"{finger}_pij",
+                 "palm_arch"]
+        bounds = np.array([(DEFAULT_LIMITS[a].low, DEFAULT_LIMITS[a].high) for a in names])
+        start = bounds.mean(axis=1)
+
+        def gap(x):
+            angles = dict(zip(names, x[:, None], strict=True))
+            tips = self.sim.hand.forward_kinematics(angles).fingertips[0]
+            miss = tips[0] - tips[1 + FINGERS.index(finger)]
+            return np.concatenate([miss, 0.05 * (x - start)])  # prefer a natural, mid-range pose
+
+        fit = least_squares(gap, start, bounds=(bounds[:, 0], bounds[:, 1]))
+        jitter = rng.normal(0.0, 1.0, len(names))
+        return dict(zip(names, np.clip(fit.x + jitter, bounds[:, 0], bounds[:, 1]), strict=True))
+
+    @staticmethod
+    def _clip_to_limits(angles):
+        for a in ANGLES:
+            lim = DEFAULT_LIMITS[a]
+            # Abductions may cross zero a little (adduction); flexions stop at the hard limits.
+            low = lim.low - (3.0 if a in _PAIR_SENSOR.values() else 0.0)
+            angles[a] = np.clip(angles[a], low, lim.high + 5.0)
+
+    def finish(self):
+        sim = self.sim
+        truth = {a: np.concatenate([s[a] for s in self.segments]) for a in ANGLES}
+        X = sim.sense(truth, self.sense_rng)
+        n_total = len(X)
+        time_s = np.arange(n_total) / sim.sample_rate_hz
+        X.index = pd.Index(time_s, name="time_s")
+        X = X[list(sim.layout.names)]
+        rows = np.repeat(np.arange(len(self.labels)), [lab[4] for lab in self.labels])
+        y = pd.DataFrame({
+            "motion": [self.labels[i][0] for i in rows],
+            "pair": [self.labels[i][1] for i in rows],
+            "finger": [self.labels[i][2] for i in rows],
+            "repetition": np.array([self.labels[i][3] for i in rows], dtype=np.int64),
+        }, index=X.index)
+        nominal_cols = {}
+        for name in sim.layout.names:
+            column = np.full(n_total, np.nan)
+            start = 0
+            for (_, _, _, _, n), nominal in zip(self.labels, self.nominals, strict=True):
+                if name in nominal:
+                    column[start:start + n] = nominal[name]
+                start += n
+            nominal_cols[name] = column
+        y = pd.concat([y, pd.DataFrame(nominal_cols, index=X.index),
+                       pd.DataFrame({TRUE_PREFIX + a: truth[a] for a in sim.layout.names}, index=X.index)], axis=1)
+        metadata = {
+            "layout": sim.layout.name, "glove_model": sim.layout.model, "handedness": sim.layout.handedness,
+            "sample_rate_hz": sim.sample_rate_hz, "source": "simulator",
+            "simulator": {"physics": sim.physics_name, "seed": sim.seed, "wedge_deg": self.wedge},
+        }
+        X.attrs.update(metadata)
+        y.attrs.update(metadata)
+        return X, y
