@@ -140,7 +140,7 @@ def recover_counts(values, tolerance, max_divisor=12) -> RecoveredCounts:
         guess = smallest / divisor
         if guess < 10 * tolerance:
             break
-        grid_counts = _counts_on_grid(rises, guess, tolerance)
+        grid_counts = _counts_on_grid(rises, guess, tolerance, divisor)
         if grid_counts is None:
             continue
         step, offset = np.polyfit(grid_counts, distinct, 1)
@@ -153,19 +153,26 @@ def recover_counts(values, tolerance, max_divisor=12) -> RecoveredCounts:
         f"they are not counts on a linear scale")
 
 
-def _counts_on_grid(rises, step, tolerance):
-    """Counts of ``rises`` (sorted, first 0) on a grid of ``step``, or None if one is off the grid."""
+def _counts_on_grid(rises, step, tolerance, spanned):
+    """Counts of ``rises`` (sorted, first 0) on a grid of ``step``, or None if one is off the grid.
+
+    ``step`` was measured over ``spanned`` steps, so its error is about
+    ``tolerance / spanned``, and that error grows with every count it is
+    multiplied by: a rise ``count`` steps out may miss the grid by up to
+    ``tolerance * (1 + count / spanned)``.
+    """
     counts = np.zeros(rises.size, dtype=np.int64)
     count_times_rise = 0.0
     count_squared = 0.0
     for i in range(1, rises.size):
         count = round(rises[i] / step)
-        if count <= counts[i - 1] or abs(rises[i] - count * step) > tolerance:
+        if count <= counts[i - 1] or abs(rises[i] - count * step) > tolerance * (1 + count / spanned):
             return None
         counts[i] = count
         count_times_rise += count * rises[i]
         count_squared += count * count
         step = count_times_rise / count_squared
+        spanned = max(spanned, count)
     return counts
 
 
