@@ -1,0 +1,25 @@
+"""Isosurface maths of the paper's abduction calibration (section 5.2), on plain numpy arrays.
+
+Steps 1-3 (planes, shared cubics, parabola spine) are in ``_isosurface``, step 4
+(triangulation, look-up table and the fast bilinear look-up) in ``_lut``. Nothing
+here knows of pandas, estimators or sensor names: points are rows
+``(s_left, s_right, s_abd)``.
+"""
+
+from ._isosurface import (
+    CurveSamples, DegenerateTripletWarning, ParabolaSpine, PlaneFit, curve_exit_x,
+    fit_parabola_spine, fit_plane_projection, fit_shared_cubics, plane_to_points,
+    project_to_plane, sample_arc_length, sample_zero_abduction_curves,
+)
+from ._lut import (
+    OUT_OF_DOMAIN_MODES, count_outside, fit_zero_abduction_surface, lut_grid, lut_lookup,
+    tabulate_surface,
+)
+
+__all__ = [
+    "CurveSamples", "DegenerateTripletWarning", "ParabolaSpine", "PlaneFit", "curve_exit_x",
+    "fit_parabola_spine", "fit_plane_projection", "fit_shared_cubics", "plane_to_points",
+    "project_to_plane", "sample_arc_length", "sample_zero_abduction_curves",
+    "OUT_OF_DOMAIN_MODES", "count_outside", "fit_zero_abduction_surface", "lut_grid", "lut_lookup",
+    "tabulate_surface",
+]

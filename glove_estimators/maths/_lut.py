@@ -1,0 +1,377 @@
+"""Zero-abduction surface S0 as a look-up table: step 4 of Kahlesz et al. (2004), section 5.2.
+
+The points of steps 2 and 3 are triangulated in the ``(s_left, s_right)``
+plane and interpolated linearly; S0 is tabulated on a regular grid over the
+bounding rectangle of the flex readings ("the values of S0 should be stored in
+a lookup-table over its domain for fast evaluation", section 5.2.1), and read
+back bilinearly on every glove frame by :func:`lut_lookup`.
+
+A LUT is a plain ``(R_left, R_right)`` float64 array ``lut[i, j] = S0(l_i, r_j)``
+on the nodes ``l_i = linspace(lo_left, hi_left, R_left)`` and
+``r_j = linspace(lo_right, hi_right, R_right)``; its domain is the array
+``(lo_left, hi_left, lo_right, hi_right)``. Neither holds a scipy object, so
+an estimator can be persisted with skops.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.interpolate import LinearNDInterpolator
+from scipy.spatial import Delaunay, QhullError
+
+from ._isosurface import (
+    fit_parabola_spine, fit_plane_projection, fit_shared_cubics, project_to_plane,
+    sample_zero_abduction_curves, _as_points,
+)
+
+__all__ = ["OUT_OF_DOMAIN_MODES", "lut_grid", "tabulate_surface", "lut_lookup", "count_outside",
+           "fit_zero_abduction_surface"]
+
+#: Accepted values of ``lut_lookup(..., out_of_domain=...)``.
+OUT_OF_DOMAIN_MODES = ("clamp", "extrapolate", "nan")
+
+# Queries per block in the nearest-hull search: bounds its (block, edges, 2) temporaries.
+_HULL_BLOCK = 2048
+# Readings per block in lut_lookup: its temporaries then stay in cache, which makes the
+# look-up about twice as fast as whole-array numpy on a million frames.
+_LOOKUP_BLOCK = 32768
+
+
+def _as_domain(domain):
+    """Validate ``(lo_left, hi_left, lo_right, hi_right)`` and return it as a float64 array."""
+    domain = np.asarray(domain, dtype=np.float64).ravel()
+    if domain.shape != (4,) or not np.all(np.isfinite(domain)):
+        raise ValueError(f"domain must be 4 finite numbers (lo_left, hi_left, lo_right, hi_right); got {domain}")
+    if not (domain[1] > domain[0] and domain[3] > domain[2]):
+        raise ValueError(f"domain must have lo < hi on both axes; got {domain}")
+    return domain
+
+
+def lut_grid(domain, resolution):
+    """Node coordinates of a LUT over ``domain``.
+
+    Parameters
+    ----------
+    domain : array-like of shape (4,)
+        ``(lo_left, hi_left, lo_right, hi_right)``.
+    resolution : int or (int, int)
+        Nodes per axis (at least 2).
+
+    Returns
+    -------
+    left_nodes, right_nodes : ndarray
+        ``s_left`` and ``s_right`` of the nodes; ``lut[i, j]`` belongs to
+        ``(left_nodes[i], right_nodes[j])``.
+
+    Examples
+    --------
+    >>> lut_grid([0, 1, 10, 20], 3)
+    (array([0. , 0.5, 1. ]), array([10., 15., 20.]))
+    """
+    domain = _as_domain(domain)
+    n_left, n_right = np.broadcast_to(np.asarray(resolution, dtype=int), (2,))
+    if n_left < 2 or n_right < 2:
+        raise ValueError(f"resolution must be at least 2 per axis; got {resolution}")
+    return np.linspace(domain[0], domain[1], n_left), np.linspace(domain[2], domain[3], n_right)
+
+
+def _nearest_hull_values(triangulation, values, queries):
+    """S0 at the closest point of the triangulation's hull boundary, linear along the edge."""
+    edges = triangulation.convex_hull
+    start = triangulation.points[edges[:, 0]]
+    edge = triangulation.points[edges[:, 1]] - start
+    edge_length2 = np.einsum("ij,ij->i", edge, edge)
+    result = np.empty(len(queries))
+    for block in range(0, len(queries), _HULL_BLOCK):
+        chunk = queries[block:block + _HULL_BLOCK]
+        offset = chunk[:, None, :] - start[None, :, :]
+        along = np.clip(np.einsum("qek,ek->qe", offset, edge) / edge_length2, 0.0, 1.0)
+        distance2 = np.einsum("qek,qek->qe", offset - along[..., None] * edge, offset - along[..., None] * edge)
+        nearest = np.argmin(distance2, axis=1)
+        t = along[np.arange(len(chunk)), nearest]
+        lo, hi = values[edges[nearest, 0]], values[edges[nearest, 1]]
+        result[block:block + _HULL_BLOCK] = lo + t * (hi - lo)
+    return result
+
+
+def tabulate_surface(points, domain, resolution):
+    """Tabulate the triangulated surface S0 on a regular LUT (step 4).
+
+    The points are triangulated (Delaunay) in the ``(s_left, s_right)`` plane
+    and S0 is the piecewise-linear (barycentric) interpolant of their
+    ``s_abd``. Nodes inside the rectangle but outside the triangulation's
+    convex hull take the value at the nearest point of the hull boundary
+    (linear along that hull edge), so the table never holds NaN.
+
+    Parameters
+    ----------
+    points : array-like of shape (n, 3)
+        Surface points ``(s_left, s_right, s_abd)``, e.g. the curve and
+        parabola samples of steps 2 and 3. At least 3, not all collinear in
+        the flex plane.
+    domain : array-like of shape (4,)
+        ``(lo_left, hi_left, lo_right, hi_right)``, normally the bounding
+        rectangle of the flex readings.
+    resolution : int or (int, int)
+        LUT nodes per axis.
+
+    Returns
+    -------
+    lut : ndarray of shape (R_left, R_right)
+        S0 at the nodes of :func:`lut_grid`.
+    domain : ndarray of shape (4,)
+        The domain, as float64.
+
+    Examples
+    --------
+    A plane is reproduced exactly inside the hull; the nodes beyond the
+    triangle's long edge take S0 of their nearest point on it, e.g. the node
+    ``(1, 1)`` that of ``(0.5, 0.5)``:
+
+    >>> points = [[0, 0, 1.0], [1, 0, 3.0], [0, 1, 5.0]]   # S0 = 1 + 2 s_left + 4 s_right
+    >>> lut, domain = tabulate_surface(points, [0, 1, 0, 1], 3)
+    >>> lut
+    array([[1. , 3. , 5. ],
+           [2. , 4. , 4.5],
+           [3. , 3.5, 4. ]])
+    """
+    points = _as_points(points, "points", min_rows=3)
+    domain = _as_domain(domain)
+    left_nodes, right_nodes = lut_grid(domain, resolution)
+    try:
+        triangulation = Delaunay(points[:, :2])
+    except QhullError as error:
+        raise ValueError("the surface points do not span an area in the (s_left, s_right) plane") from error
+    nodes = np.stack(np.meshgrid(left_nodes, right_nodes, indexing="ij"), axis=-1).reshape(-1, 2)
+    lut = LinearNDInterpolator(triangulation, points[:, 2])(nodes)
+    outside = np.isnan(lut)
+    if outside.any():
+        lut[outside] = _nearest_hull_values(triangulation, points[:, 2], nodes[outside])
+    return lut.reshape(len(left_nodes), len(right_nodes)), domain
+
+
+def lut_lookup(lut, domain, s_left, s_right, out_of_domain="clamp"):
+    """Bilinear look-up of S0 in a LUT, vectorised for whole recordings.
+
+    Parameters
+    ----------
+    lut : array-like of shape (R_left, R_right)
+        From :func:`tabulate_surface`.
+    domain : array-like of shape (4,)
+        ``(lo_left, hi_left, lo_right, hi_right)`` of the LUT.
+    s_left, s_right : array-like
+        Flex readings (broadcast together; float32 is accepted, the arithmetic
+        is float64).
+    out_of_domain : {"clamp", "extrapolate", "nan"}, default="clamp"
+        Readings outside the domain: ``"clamp"`` looks up the nearest point of
+        the domain, ``"extrapolate"`` extends the edge cell's bilinear patch,
+        ``"nan"`` returns NaN. NaN readings give NaN in every mode.
+
+    Returns
+    -------
+    ndarray of float64
+        S0 at the readings, in their broadcast shape.
+
+    Examples
+    --------
+    >>> lut = [[0.0, 1.0], [2.0, 3.0]]          # S0 = 2 s_left + s_right on [0, 1]^2
+    >>> lut_lookup(lut, [0, 1, 0, 1], [0.5, 2.0], [0.5, 0.0])
+    array([1.5, 2. ])
+    >>> lut_lookup(lut, [0, 1, 0, 1], [0.5, 2.0], [0.5, 0.0], out_of_domain="extrapolate")
+    array([1.5, 4. ])
+    >>> lut_lookup(lut, [0, 1, 0, 1], [0.5, 2.0], [0.5, 0.0], out_of_domain="nan")
+    array([1.5, nan])
+    """
+    if out_of_domain not in OUT_OF_DOMAIN_MODES:
+        raise ValueError(f"out_of_domain must be one of {OUT_OF_DOMAIN_MODES}; got {out_of_domain!r}")
+    lut = np.asarray(lut, dtype=np.float64)
+    if lut.ndim != 2 or min(lut.shape) < 2:
+        raise ValueError(f"lut must be a 2-D array with at least 2 nodes per axis; got shape {lut.shape}")
+    lo_left, hi_left, lo_right, hi_right = _as_domain(domain)
+    n_left, n_right = lut.shape
+    s_left, s_right = np.broadcast_arrays(np.asarray(s_left), np.asarray(s_right))
+    shape = s_left.shape
+    s_left, s_right = s_left.ravel(), s_right.ravel()
+
+    # Per-cell bilinear coefficients, S0 = c00 + t c10 + u (c01 + t c11) with t, u the
+    # in-cell coordinates: one gather per coefficient instead of four corner gathers
+    # plus their differences. The tables are tiny next to a recording.
+    corner = lut[:-1, :-1]
+    along_left = (lut[1:, :-1] - corner).ravel()
+    along_right = (lut[:-1, 1:] - corner).ravel()
+    twist = (lut[1:, 1:] - lut[1:, :-1] - lut[:-1, 1:] + corner).ravel()
+    corner = corner.ravel()
+    left_scale = (n_left - 1) / (hi_left - lo_left)
+    right_scale = (n_right - 1) / (hi_right - lo_right)
+    clamp = out_of_domain != "extrapolate"
+
+    result = np.empty(s_left.size)
+    block = max(1, min(_LOOKUP_BLOCK, s_left.size))
+    buffers = np.empty((3, block)), np.empty((2, block), dtype=np.intp)
+    with np.errstate(invalid="ignore"):  # NaN readings cast to any index; mode="clip" keeps it valid
+        for start in range(0, s_left.size, block):
+            stop = min(start + block, s_left.size)
+            t, u, scratch = buffers[0][:, :stop - start]
+            cell, cell_right = buffers[1][:, :stop - start]
+            out = result[start:stop]
+            # Fractional node coordinates; dtype=float64 keeps float32 readings exact.
+            np.subtract(s_left[start:stop], lo_left, out=t, dtype=np.float64)
+            t *= left_scale
+            np.subtract(s_right[start:stop], lo_right, out=u, dtype=np.float64)
+            u *= right_scale
+            if out_of_domain == "nan":
+                outside = (t < 0) | (t > n_left - 1) | (u < 0) | (u > n_right - 1)
+            if clamp:
+                np.clip(t, 0, n_left - 1, out=t)
+                np.clip(u, 0, n_right - 1, out=u)
+            # Cell index, once: the last node belongs to the last cell, and "extrapolate"
+            # keeps the edge cell with t, u beyond [0, 1].
+            np.floor(t, out=scratch)
+            np.clip(scratch, 0, n_left - 2, out=scratch)
+            t -= scratch
+            cell[:] = scratch
+            np.floor(u, out=scratch)
+            np.clip(scratch, 0, n_right - 2, out=scratch)
+            u -= scratch
+            cell_right[:] = scratch
+            cell *= n_right - 1
+            cell += cell_right
+            np.take(twist, cell, mode="clip", out=out)
+            out *= t
+            out += np.take(along_right, cell, mode="clip", out=scratch)
+            out *= u
+            np.take(along_left, cell, mode="clip", out=scratch)
+            scratch *= t
+            out += scratch
+            out += np.take(corner, cell, mode="clip", out=scratch)
+            if out_of_domain == "nan":
+                out[outside] = np.nan
+    return result.reshape(shape)
+
+
+def count_outside(domain, s_left, s_right):
+    """Number of readings outside the LUT's domain (either flex reading out of range).
+
+    NaN readings are missing, not outside, and are not counted.
+
+    Parameters
+    ----------
+    domain : array-like of shape (4,)
+        ``(lo_left, hi_left, lo_right, hi_right)``.
+    s_left, s_right : array-like
+        Flex readings, broadcast together.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> count_outside([0, 1, 0, 1], [0.5, 2.0, 1.0, -0.1], [0.5, 0.5, 1.0, 0.5])
+    2
+    """
+    lo_left, hi_left, lo_right, hi_right = _as_domain(domain)
+    s_left, s_right = np.asarray(s_left), np.asarray(s_right)
+    return int(np.count_nonzero((s_left < lo_left) | (s_left > hi_left)
+                                | (s_right < lo_right) | (s_right > hi_right)))
+
+
+def fit_zero_abduction_surface(left, common, right, n_arc_samples, n_rotations, n_parabola_samples,
+                               lut_resolution, domain=None, rotation_range=(-80.0, 80.0)):
+    """Fit the zero-abduction isosurface S0 of one abduction sensor: steps 1-4 of section 5.2.
+
+    Parameters
+    ----------
+    left, common, right : array-like of shape (n_i, 3)
+        Zero-abduction trajectories, rows ``(s_left, s_right, s_abd)``: only
+        the left finger flexing, both flexing, only the right one flexing.
+    n_arc_samples : int
+        N, arc-length samples per cubic (step 2), the origin included.
+    n_rotations : int
+        Rotation-search grid size of step 3 (:func:`fit_parabola_spine`).
+    n_parabola_samples : int
+        M, arc-length samples per parabola (step 3), end points included.
+    lut_resolution : int or (int, int)
+        LUT nodes per axis (step 4).
+    domain : array-like of shape (4,), optional
+        LUT rectangle ``(lo_left, hi_left, lo_right, hi_right)``; by default
+        the bounding rectangle of the flex readings of the three trajectories.
+    rotation_range : (float, float), default=(-80.0, 80.0)
+        Rotation search interval of step 3, in degrees.
+
+    Returns
+    -------
+    dict
+        Plain arrays and floats, to store in an estimator or plot:
+
+        - ``x_left``, ``x_right``, ``x_middle_angle``: X_L, X_R, X_M of Eq. 3;
+        - ``plane_origin`` (2,), ``plane_directions`` (3, 2): the planes;
+        - ``cubic_coefficients`` (3, 4): rows ``(A, B, C, D)``, shared D;
+        - ``curve_x`` (3, N), ``curve_ends`` (3,), ``curve_samples`` (3, N, 3);
+        - ``parabola_samples`` (K, M, 3), ``parabola_triplets`` (K,),
+          ``parabola_rotations`` (K,), ``parabola_coefficients`` (K, 2),
+          ``parabola_extremum_offsets`` (K,), ``n_skipped_triplets``;
+        - ``surface_points`` (P, 3): the points triangulated in step 4;
+        - ``lut`` (R, R) and ``domain`` (4,).
+
+    Notes
+    -----
+    The parabolas' end points are the curve samples themselves, so only their
+    inner samples join the triangulation, and the shared origin enters once:
+    duplicate vertices would only make slivers.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> def s0(l, r):
+    ...     return 230 - 0.004 * (l - 60) ** 2 - 0.003 * (r - 200) ** 2
+    >>> t = np.linspace(0, 1, 40)
+    >>> def trajectory(l, r):
+    ...     return np.column_stack([l, r, s0(l, r)])
+    >>> surface = fit_zero_abduction_surface(
+    ...     trajectory(60 + 120 * t, 200 + 0 * t), trajectory(60 + 100 * t, 200 - 100 * t),
+    ...     trajectory(60 + 0 * t, 200 - 120 * t),
+    ...     n_arc_samples=12, n_rotations=321, n_parabola_samples=9, lut_resolution=32)
+    >>> surface["lut"].shape, surface["domain"]
+    ((32, 32), array([ 60., 180.,  80., 200.]))
+    >>> round(float(lut_lookup(surface["lut"], surface["domain"], 110.0, 150.0)), 1), s0(110.0, 150.0)
+    (212.5, 212.5)
+    """
+    left = _as_points(left, "left", min_rows=4)
+    common = _as_points(common, "common", min_rows=4)
+    right = _as_points(right, "right", min_rows=4)
+    data = np.concatenate([left, common, right])
+
+    planes = fit_plane_projection(left, common, right)
+    projected = [project_to_plane(points, planes.origin, direction)
+                 for points, direction in zip((left, common, right), planes.directions)]
+    cubics = fit_shared_cubics([x for x, _ in projected], [y for _, y in projected])
+    curves = sample_zero_abduction_curves(cubics, planes, data.min(axis=0), data.max(axis=0), n_arc_samples)
+    spine = fit_parabola_spine(*curves.points, n_rotations=n_rotations, n_samples=n_parabola_samples,
+                               rotation_range=rotation_range)
+
+    surface_points = np.concatenate([curves.points[1, :1], curves.points[:, 1:].reshape(-1, 3),
+                                     spine.points[:, 1:-1].reshape(-1, 3)])
+    if domain is None:
+        domain = (data[:, 0].min(), data[:, 0].max(), data[:, 1].min(), data[:, 1].max())
+    lut, domain = tabulate_surface(surface_points, domain, lut_resolution)
+    return {
+        "x_left": planes.x_left,
+        "x_right": planes.x_right,
+        "x_middle_angle": planes.x_middle_angle,
+        "plane_origin": planes.origin,
+        "plane_directions": planes.directions,
+        "cubic_coefficients": cubics,
+        "curve_x": curves.x,
+        "curve_ends": curves.x_end,
+        "curve_samples": curves.points,
+        "parabola_samples": spine.points,
+        "parabola_triplets": spine.triplet_index,
+        "parabola_rotations": spine.rotation,
+        "parabola_coefficients": spine.coefficients,
+        "parabola_extremum_offsets": spine.extremum_offset,
+        "n_skipped_triplets": spine.n_skipped,
+        "surface_points": surface_points,
+        "lut": lut,
+        "domain": domain,
+    }
