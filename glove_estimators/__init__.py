@@ -7,9 +7,13 @@ calibration* (CGI 2004) and the two baselines it compares against.
 from ._version import __version__
 from .hand import CYBERGLOVE_18, CYBERGLOVE_22, DG5_16, GloveLayout, Sensor, get_layout
 from .recordings import LabelError, check_labels
+from .hand import HandModel
+from .simulation import GloveSimulator, simulate_session
+from .calibrators import CalibrationError, IsosurfaceAbductionCalibrator, LinearAbductionCalibrator, LinearFlexCalibrator, RegressionCalibrator
 
 __all__ = [
     "__version__",
     "CYBERGLOVE_18", "CYBERGLOVE_22", "DG5_16", "GloveLayout", "Sensor", "get_layout",
-    "LabelError", "check_labels",
+    "LabelError", "check_labels", "HandModel", "GloveSimulator", "simulate_session",
+    "CalibrationError", "IsosurfaceAbductionCalibrator", "LinearAbductionCalibrator", "LinearFlexCalibrator", "RegressionCalibrator",
 ]

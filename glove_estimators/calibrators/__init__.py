@@ -1,0 +1,10 @@
+"""The calibrators: the paper's isosurface method and the baselines it is compared against."""
+
+from ._base import BaseCalibrator, CalibrationError
+from ._isosurface import IsosurfaceAbductionCalibrator
+from ._linear import LinearAbductionCalibrator, LinearFlexCalibrator, RegressionCalibrator
+
+__all__ = [
+    "BaseCalibrator", "CalibrationError", "IsosurfaceAbductionCalibrator", "LinearAbductionCalibrator", "LinearFlexCalibrator",
+    "RegressionCalibrator",
+]

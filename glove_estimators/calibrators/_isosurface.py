@@ -1,0 +1,293 @@
+"""The paper's calibrator: abduction as the distance from a zero-abduction isosurface (section 5.2)."""
+
+from __future__ import annotations
+
+from numbers import Integral
+
+import numpy as np
+from sklearn.base import _fit_context
+from sklearn.utils._param_validation import Interval, StrOptions
+from sklearn.utils.validation import check_is_fitted
+
+from ..maths import OUT_OF_DOMAIN_MODES, count_outside, fit_zero_abduction_surface, lut_lookup
+from ..recordings._labels import ZERO_MOTIONS, nominal_angles, select
+from ._base import BaseCalibrator, CalibrationError, column_noise
+
+#: A moving finger must cover at least this many noise deviations of its flex reading.
+MIN_TRAJECTORY_SPAN_IN_NOISE = 10.0
+
+
+class IsosurfaceAbductionCalibrator(BaseCalibrator):
+    """Abduction from the zero-abduction isosurface S0 (Kahlesz, Zachmann, Klein 2004, section 5.2).
+
+    Each finger abduction sensor is cross-coupled with the MPJ flex sensors
+    of its two fingers: flexing a finger stretches the abduction sensor. The
+    calibrator fits, per sensor, the surface ``S0(s_left, s_right)`` of the
+    readings at zero abduction, and converts a reading with Eq. 2,
+    ``theta = gain * (S0(s_left, s_right) - s_abd)``.
+
+    S0 is built from three zero-abduction trajectories of the finger pair
+    (``zero_left``, ``zero_both``, ``zero_right``) in four steps (see
+    :func:`glove_estimators.maths.fit_zero_abduction_surface`):
+
+    1. project each trajectory onto its best vertical plane (Eq. 3, solved by
+       Levenberg-Marquardt with an analytic Jacobian);
+    2. fit three cubics sharing their constant term, and sample each at
+       ``n_arc_samples`` points equidistant in arc length;
+    3. through each triplet of corresponding points, fit a parabola whose
+       extremum sits at the point on the ``both`` curve, searching over
+       ``n_rotations`` rotations of the plane's frame, and sample it at
+       ``n_parabola_samples`` points;
+    4. triangulate all points, interpolate linearly, and tabulate S0 on a
+       ``lut_resolution`` x ``lut_resolution`` look-up table over the bounding
+       rectangle of the two flex readings.
+
+    The gain comes from the ``spread`` posture (zero flexion, maximal spread,
+    a known nominal angle).
+
+    It owns the three finger abduction sensors and reads, without changing
+    them, their neighbouring flex sensors. Placed after a flex calibrator in a
+    pipeline, it sees those in degrees instead of counts; either order works.
+
+    Parameters
+    ----------
+    lut_resolution : int, default=64
+        LUT nodes per axis. Bilinear interpolation errs by at most
+        ``h**2 / 8`` times the surface's curvature, with ``h`` the node
+        spacing; on an 8-bit glove's 150-count domain, 64 nodes (2.4 counts
+        apart) keep that far below one count of noise while the table stays at
+        32 KiB, small enough to stay in cache on every frame.
+    n_arc_samples : int, default=16
+        N, the samples per cubic, the common origin included: about one
+        sample per 10 counts of an 8-bit trajectory, which follows its
+        curvature.
+    n_rotations : int, default=161
+        Rotation-search grid of step 3 over -80..80 degrees: one-degree
+        steps, within which the parabola's extremum sits at its spine point.
+    n_parabola_samples : int, default=9
+        M, the samples per parabola, its two ends included.
+    sensors : list of str or int, optional
+        The abduction columns to calibrate, by name or position. By default
+        every finger abduction sensor of the layout.
+    layout : str or GloveLayout, default="auto"
+        The glove layout, which names each sensor's neighbours.
+    out_of_domain : {"clamp", "extrapolate", "nan"}, default="clamp"
+        What a flex reading outside the LUT's domain gives: ``"clamp"``
+        evaluates S0 at the nearest edge of the domain (the flexion the
+        calibration saw last), ``"extrapolate"`` extends the edge cells'
+        bilinear patches, ``"nan"`` returns NaN. See
+        :meth:`count_out_of_domain` to see how often it happens.
+
+    Attributes
+    ----------
+    columns_ : ndarray of int
+        Positions of the calibrated abduction columns.
+    sensors_ : list of str
+        Their names.
+    neighbour_columns_ : ndarray of int, shape (n_sensors, 2)
+        Positions of each sensor's left and right flex neighbours.
+    gains_ : ndarray of float
+        The gain of Eq. 2 per sensor, degrees per count.
+    luts_ : ndarray of shape (n_sensors, lut_resolution, lut_resolution)
+        S0 tabulated on the LUT.
+    domains_ : ndarray of shape (n_sensors, 4)
+        Each LUT's rectangle ``(lo_left, hi_left, lo_right, hi_right)``.
+    surfaces_ : dict
+        Per sensor, everything fitted (planes, cubic coefficients, curve and
+        parabola samples, the triangulated points, the LUT) as plain arrays,
+        ready to plot.
+    layout_ : str or None
+    n_features_in_ : int
+    feature_names_in_ : ndarray of str
+
+    See Also
+    --------
+    LinearAbductionCalibrator : the vendor's two-point baseline.
+    RegressionCalibrator : the regression baseline.
+    glove_estimators.maths.fit_zero_abduction_surface : the fitting maths.
+
+    Notes
+    -----
+    ``left`` is the finger nearer the thumb, on either hand. The zero and
+    wedge trajectories intersect in a real glove (the paper's Fig. 4b): the
+    abduction depends on more than the three readings, so Eq. 2 cannot be
+    exact away from zero abduction.
+
+    Examples
+    --------
+    >>> from glove_estimators import IsosurfaceAbductionCalibrator, simulate_session
+    >>> X, y = simulate_session(seed=0, n_repetitions=1)
+    >>> calib = IsosurfaceAbductionCalibrator(lut_resolution=32).set_output(transform="pandas")
+    >>> angles = calib.fit(X, y).transform(X)
+    >>> calib.luts_.shape
+    (3, 32, 32)
+    >>> fist = (y["motion"] == "zero_both").to_numpy()
+    >>> bool(abs(angles["ring_middle_abduction"][fist]).mean() < 3)
+    True
+    """
+
+    _owner = "abduction"
+    _requires_labels = True
+
+    _parameter_constraints: dict = {
+        **BaseCalibrator._parameter_constraints,
+        "lut_resolution": [Interval(Integral, 2, None, closed="left")],
+        "n_arc_samples": [Interval(Integral, 3, None, closed="left")],
+        "n_rotations": [Interval(Integral, 3, None, closed="left")],
+        "n_parabola_samples": [Interval(Integral, 3, None, closed="left")],
+        "out_of_domain": [StrOptions(set(OUT_OF_DOMAIN_MODES))],
+    }
+
+    def __init__(self, lut_resolution=64, n_arc_samples=16, n_rotations=161, n_parabola_samples=9,
+                 sensors=None, layout="auto", out_of_domain="clamp"):
+        self.lut_resolution = lut_resolution
+        self.n_arc_samples = n_arc_samples
+        self.n_rotations = n_rotations
+        self.n_parabola_samples = n_parabola_samples
+        self.sensors = sensors
+        self.layout = layout
+        self.out_of_domain = out_of_domain
+
+    @_fit_context(prefer_skip_nested_validation=True)
+    def fit(self, X, y):
+        """Fit S0 and the gain of every owned abduction sensor.
+
+        Parameters
+        ----------
+        X : array-like or DataFrame of shape (n_samples, n_features)
+            Readings, holding the abduction sensors and their neighbours.
+        y : DataFrame
+            Labels with, for each calibrated pair, the three ``zero_*``
+            trajectories and the ``spread`` posture with its nominal angle.
+
+        Returns
+        -------
+        self
+        """
+        X = self._validate_X(X, reset=True)
+        labels = self._validate_y(y, X.shape[0])
+        owned = self._owned_columns(X.shape[1])
+        neighbours, luts, domains, gains, self.surfaces_ = [], [], [], [], {}
+        for col in owned:
+            left, right, pair = self._neighbours(col, X.shape[1])
+            trajectories = [self._trajectory(X, labels, col, left, right, pair, motion) for motion in ZERO_MOTIONS]
+            surface = fit_zero_abduction_surface(
+                *trajectories, n_arc_samples=self.n_arc_samples, n_rotations=self.n_rotations,
+                n_parabola_samples=self.n_parabola_samples, lut_resolution=self.lut_resolution)
+            surface["gain"] = self._gain(X, labels, col, left, right, pair, surface)
+            surface["neighbours"] = [self._column_name(left), self._column_name(right)]
+            self.surfaces_[col.column] = surface
+            neighbours.append((left, right))
+            luts.append(surface["lut"])
+            domains.append(surface["domain"])
+            gains.append(surface["gain"])
+        self._record_ownership(owned)
+        self.neighbour_columns_ = np.array(neighbours, dtype=np.intp).reshape(-1, 2)
+        self.luts_ = np.array(luts, dtype=np.float64)
+        self.domains_ = np.array(domains, dtype=np.float64)
+        self.gains_ = np.array(gains, dtype=np.float64)
+        return self
+
+    def _column_name(self, position):
+        names = getattr(self, "feature_names_in_", None)
+        return str(names[position]) if names is not None else f"x{position}"
+
+    def _neighbours(self, col, n_features):
+        """Positions of the two flex sensors beside an abduction sensor, and its pair name."""
+        if col.sensor is None:
+            raise ValueError(
+                f"cannot tell which flex sensors neighbour column {col.column!r}: X has no sensor names and its "
+                f"width matches no layout; pass a DataFrame with sensor-named columns")
+        names = getattr(self, "feature_names_in_", None)
+        names = None if names is None else [str(n) for n in names]
+        sensor = self._resolve_layout(names, n_features)[col.sensor]
+        positions = []
+        for neighbour in sensor.neighbours:
+            if names is None:
+                positions.append(layout.position(neighbour))
+            elif neighbour in names:
+                positions.append(names.index(neighbour))
+            else:
+                raise ValueError(f"{col.sensor!r} needs its neighbouring flex sensor {neighbour!r}, which is not a "
+                                 f"column of X; include it")
+        return positions[0], positions[1], sensor.pair
+
+    def _trajectory(self, X, labels, col, left, right, pair, motion):
+        mask = select(labels, motion, pair=pair)
+        if not mask.any():
+            raise CalibrationError(
+                f"pair {pair!r} has no '{motion}' trajectory, which {type(self).__name__} needs for "
+                f"{col.column!r}; record it: {_HOW_TO_RECORD[motion].format(pair=pair.replace('_', ' and '))}")
+        points = X[mask][:, [left, right, col.position]].astype(np.float64)
+        moving = {"zero_left": [0], "zero_right": [1], "zero_both": [0, 1]}[motion]
+        for k in moving:
+            span = np.ptp(points[:, k])
+            noise = column_noise(points[:, k])
+            if span < MIN_TRAJECTORY_SPAN_IN_NOISE * noise:
+                finger = pair.split("_")[k]
+                raise CalibrationError(
+                    f"the {finger} finger never moved during '{motion}' of pair {pair!r}: its flex readings span "
+                    f"{span:g} counts, under {MIN_TRAJECTORY_SPAN_IN_NOISE:g}x their noise ({noise:.2g}); record "
+                    f"'{motion}' again, bending the {finger} finger fully")
+        return points
+
+    def _gain(self, X, labels, col, left, right, pair, surface):
+        mask = select(labels, "spread")
+        if not mask.any():
+            raise CalibrationError(
+                f"pair {pair!r} has no 'spread' posture, which sets the gain of {col.column!r}; record it: "
+                f"fingers straight, spread as far as they go, with the spread angle as nominal label")
+        nominal = nominal_angles(labels, col.sensor or col.column)[mask]
+        nominal = nominal[np.isfinite(nominal)]
+        if not len(nominal) or abs(np.median(nominal)) < 1.0:
+            raise CalibrationError(
+                f"the 'spread' posture gives no non-zero nominal angle for {col.column!r}; label the measured "
+                f"spread of pair {pair!r} in degrees")
+        spread = X[mask].astype(np.float64)
+        s0 = float(lut_lookup(surface["lut"], surface["domain"], np.median(spread[:, left]),
+                              np.median(spread[:, right])))
+        distance = s0 - float(np.median(spread[:, col.position]))
+        noise = max(float(np.std(spread[:, col.position])), 0.5)
+        if abs(distance) < 3.0 * noise:
+            raise CalibrationError(
+                f"{col.column!r} reads the same in 'spread' as at zero abduction (within {noise:.2g} counts), so "
+                f"no gain can be set; record 'spread' again, spreading the fingers of pair {pair!r} fully")
+        return float(np.median(nominal)) / distance
+
+    def _transform_array(self, X):
+        out = X.copy()
+        for k, position in enumerate(self.columns_):
+            left, right = self.neighbour_columns_[k]
+            s0 = lut_lookup(self.luts_[k], self.domains_[k], X[:, left], X[:, right], self.out_of_domain)
+            s0 -= X[:, position]
+            s0 *= self.gains_[k]
+            out[:, position] = s0
+        return out
+
+    def count_out_of_domain(self, X) -> dict[str, int]:
+        """How many samples of ``X`` fall outside each sensor's LUT domain.
+
+        It does not change the estimator, so a live stream can ask while
+        another thread transforms.
+
+        Parameters
+        ----------
+        X : array-like or DataFrame
+            Readings with the columns seen in ``fit``.
+
+        Returns
+        -------
+        dict
+            ``{sensor: count}``.
+        """
+        check_is_fitted(self)
+        X = self._validate_X(X, reset=False)
+        return {name: count_outside(self.domains_[k], X[:, left], X[:, right])
+                for k, (name, (left, right)) in enumerate(zip(self.sensors_, self.neighbour_columns_, strict=True))}
+
+
+_HOW_TO_RECORD = {
+    "zero_left": "lay the hand flat on a table edge and bend only the first finger of {pair} down and back, twice",
+    "zero_both": "keep the {pair} fingers together and clench and release a fist, twice",
+    "zero_right": "lay the hand flat on a table edge and bend only the second finger of {pair} down and back, twice",
+}
