@@ -59,8 +59,10 @@ class BaseCalibrator(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
     # -- validation ---------------------------------------------------------
 
     def _validate_X(self, X, reset):
-        _refuse_nan_columns(X)
-        return validate_data(self, X, reset=reset, dtype=[np.float64, np.float32], ensure_min_samples=1)
+        index = X.index if isinstance(X, pd.DataFrame) else None
+        X = validate_data(self, X, reset=reset, dtype=[np.float64, np.float32], ensure_all_finite=False)
+        _refuse_non_finite(X, getattr(self, "feature_names_in_", None), index)
+        return X
 
     def _validate_y(self, y, n_samples):
         """The label frame, or None when ``y`` carries no labels and the calibrator can do without."""
@@ -71,7 +73,10 @@ class BaseCalibrator(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
                 raise LabelError(
                     f"{type(self).__name__} requires y to be passed, but the target y is None: it needs labelled "
                     f"calibration motions; pass the label DataFrame of the recording (DESIGN.md section 3)")
-            check_labels(y, n_samples)  # raises, naming what is wrong with y
+            if not isinstance(y, pd.DataFrame):
+                raise LabelError(
+                    f"{type(self).__name__} needs labelled calibration motions: y must be the label DataFrame of "
+                    f"the recording (DESIGN.md section 3), got {type(y).__name__}")
         if isinstance(y, pd.DataFrame):
             check_labels(y, n_samples)  # a frame that tries to be labels but is not: say why
         return None  # as in sklearn's unsupervised transformers, a plain array y is ignored
@@ -172,26 +177,23 @@ class BaseCalibrator(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
         raise NotImplementedError
 
 
-def _refuse_nan_columns(X):
+def _refuse_non_finite(X, names, index):
     """Name the column and row of the first NaN or inf, which sklearn's own message does not."""
-    if not isinstance(X, pd.DataFrame):
-        return
-    numeric = X.select_dtypes("number")
-    if numeric.empty:
-        return
-    bad = ~np.isfinite(numeric.to_numpy(dtype=float))
+    bad = ~np.isfinite(X)
     if bad.any():
         row, col = np.argwhere(bad)[0]
+        column = repr(str(names[col])) if names is not None else f"{col}"
+        where = f"row {row}" + (f", index {index[row]!r}" if index is not None else "")
         raise ValueError(
-            f"Input X contains NaN or inf in column {numeric.columns[col]!r} (first at row {row}, index "
-            f"{numeric.index[row]!r}); {int(bad.sum())} value(s) in all. Drop or interpolate those samples "
-            f"before calibrating")
+            f"Input X contains NaN or inf in column {column} (first at {where}); {int(bad.sum())} value(s) in "
+            f"all. Drop or interpolate those samples before calibrating")
 
 
-def column_noise(values: np.ndarray) -> float:
-    """Robust noise level of a sensor: the median absolute successive difference, scaled to a std.
+def reading_resolution(values: np.ndarray) -> float:
+    """The smallest difference between two distinct readings: one count of a quantised glove.
 
-    A quantised, steady reading still counts as 0.5 count of noise.
+    It does not depend on the order of the samples, so neither do the fits
+    that use it to refuse a sensor that never moved.
     """
-    diffs = np.abs(np.diff(values))
-    return max(float(np.median(diffs)) / (0.6745 * np.sqrt(2.0)), 0.5) if len(diffs) else 0.5
+    steps = np.diff(np.unique(values))
+    return float(steps.min()) if len(steps) else 0.0

@@ -11,10 +11,10 @@ from sklearn.utils.validation import check_is_fitted
 
 from ..maths import OUT_OF_DOMAIN_MODES, count_outside, fit_zero_abduction_surface, lut_lookup
 from ..recordings._labels import ZERO_MOTIONS, nominal_angles, select
-from ._base import BaseCalibrator, CalibrationError, column_noise
+from ._base import BaseCalibrator, CalibrationError, reading_resolution
 
-#: A moving finger must cover at least this many noise deviations of its flex reading.
-MIN_TRAJECTORY_SPAN_IN_NOISE = 10.0
+#: A moving finger's flex readings must span at least this many reading steps (counts).
+MIN_TRAJECTORY_SPAN_IN_STEPS = 10
 
 
 class IsosurfaceAbductionCalibrator(BaseCalibrator):
@@ -222,12 +222,12 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         moving = {"zero_left": [0], "zero_right": [1], "zero_both": [0, 1]}[motion]
         for k in moving:
             span = np.ptp(points[:, k])
-            noise = column_noise(points[:, k])
-            if span < MIN_TRAJECTORY_SPAN_IN_NOISE * noise:
+            step = reading_resolution(points[:, k])
+            if span < MIN_TRAJECTORY_SPAN_IN_STEPS * step or span == 0:
                 finger = pair.split("_")[k]
                 raise CalibrationError(
                     f"the {finger} finger never moved during '{motion}' of pair {pair!r}: its flex readings span "
-                    f"{span:g} counts, under {MIN_TRAJECTORY_SPAN_IN_NOISE:g}x their noise ({noise:.2g}); record "
+                    f"{span:g}, under {MIN_TRAJECTORY_SPAN_IN_STEPS} reading steps ({step:.2g}); record "
                     f"'{motion}' again, bending the {finger} finger fully")
         return points
 

@@ -9,10 +9,12 @@ from sklearn.base import _fit_context
 from sklearn.utils._param_validation import Interval
 
 from ..recordings._labels import nominal_angles, select
-from ._base import BaseCalibrator, CalibrationError, column_noise
+from ._base import BaseCalibrator, CalibrationError, reading_resolution
 
 #: A two-point calibration is refused when its points lie closer than this many noise deviations.
 MIN_SEPARATION_IN_NOISE = 3.0
+#: A sensor whose readings span fewer reading steps (counts, on a quantised glove) never moved.
+MIN_SPAN_IN_STEPS = 5
 
 
 class _LinearCalibrator(BaseCalibrator):
@@ -107,11 +109,11 @@ class _TwoPointCalibrator(_LinearCalibrator):
 def extreme_points(col, values, quantile):
     """The two points of an unlabelled calibration: robust extremes mapped to the static constraints."""
     low, high = np.quantile(values, [quantile, 1.0 - quantile])
-    noise = column_noise(values)
-    if high - low < MIN_SEPARATION_IN_NOISE * noise or high == low:
+    step = reading_resolution(values)
+    if high - low < MIN_SPAN_IN_STEPS * step or high == low:
         raise CalibrationError(
             f"sensor {col.column!r} barely moved: its {quantile:g} and {1 - quantile:g} quantiles are {low:g} and "
-            f"{high:g}, closer than {MIN_SEPARATION_IN_NOISE:g}x its noise ({noise:.2g}); record a session in "
+            f"{high:g}, less than {MIN_SPAN_IN_STEPS} reading steps ({step:.2g}) apart; record a session in "
             f"which that joint moves through its whole range")
     # Counts that fall as the joint bends map the high extreme to the low limit.
     readings = [float(low), float(high)] if col.direction > 0 else [float(high), float(low)]
@@ -348,7 +350,7 @@ class RegressionCalibrator(_LinearCalibrator):
                 self.points_[col.column] = point
                 continue
             readings = values[known]
-            if np.ptp(readings) < MIN_SEPARATION_IN_NOISE * column_noise(readings):
+            if np.ptp(readings) < MIN_SPAN_IN_STEPS * reading_resolution(readings) or np.ptp(readings) == 0:
                 raise CalibrationError(
                     f"sensor {col.column!r}: its labelled samples span {np.ptp(angles[known]):g} degrees but its "
                     f"readings barely change ({np.ptp(readings):g} counts), so the sensor did not follow the joint; "
