@@ -59,8 +59,8 @@ class RecordingError(ValueError):
 
     The message names the file, the row and the column to blame where there
     is one, and says how to fix the problem when it can. The same facts are in
-    the attributes ``path``, ``line`` (the 1-based CSV line, the header being
-    line 1; None when no line is to blame) and ``column``.
+    the attributes ``path``, ``line`` (the 1-based line of the file, a CSV's
+    header being line 1; None when no line is to blame) and ``column``.
     """
 
     def __init__(self, message, *, path=None, line=None, column=None):
@@ -566,10 +566,11 @@ def _read_sidecar(csv_path, sidecar_path):
                    and isinstance(columns, list) and columns
                    and all(isinstance(c, dict) and {"name", "part", "dtype"} <= c.keys() for c in columns)
                    and columns[0]["part"] == "index"
-                   and all(c["part"] in ("X", "y") for c in columns[1:]))
+                   and all(c["part"] in ("X", "y") for c in columns[1:])
+                   and len({c["name"] for c in columns}) == len(columns))
     if not well_formed:
         raise RecordingError(f"{sidecar_path}: damaged sidecar: it needs n_rows, metadata and columns, the index "
-                             f"column first, each with name, part and dtype; write the recording again",
+                             f"column first, each with a distinct name, a part and a dtype; write the recording again",
                              path=sidecar_path)
     return sidecar
 

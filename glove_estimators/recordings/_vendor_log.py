@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from ..hand._layouts import FINGERS
+from ._files import RecordingError
 
 #: The 23 vendor joint angles, in file order. The finger abductions are the
 #: vendor's per-finger angles, not our pairwise abduction sensors.
@@ -40,19 +41,13 @@ _TIME_FIELDS = ("year", "month", "day", "hour", "minute", "seconds")
 _FIELD_NAMES = _TIME_FIELDS + ("switch",) + VENDOR_LOG_JOINTS
 
 
-class VendorLogError(ValueError):
+class VendorLogError(RecordingError):
     """A vendor capture log cannot be read.
 
     The message names the file and, where one is to blame, the line and the
-    field. The same facts are in the attributes ``path``, ``line`` (1-based,
-    or None) and ``column`` (a field name, or None).
+    field; so do the attributes ``path``, ``line`` and ``column`` (a field
+    name), as for any :class:`RecordingError`.
     """
-
-    def __init__(self, message, *, path=None, line=None, column=None):
-        super().__init__(message)
-        self.path = path
-        self.line = line
-        self.column = column
 
 
 class RecoveredCounts(NamedTuple):

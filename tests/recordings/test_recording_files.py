@@ -415,6 +415,11 @@ def test_damaged_sidecar(written):
     refused(written, "damaged sidecar")
     sidecar_path.write_text("[]")
     refused(written, "not a recording sidecar")
+    write_recording(written, counts_frame(2))
+    sidecar = json.loads(sidecar_path.read_text())
+    sidecar["columns"].append(sidecar["columns"][-1])
+    sidecar_path.write_text(json.dumps(sidecar))
+    refused(written, "each with a distinct name")
 
 
 # --- refusals on write ------------------------------------------------------

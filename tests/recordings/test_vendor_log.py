@@ -231,3 +231,8 @@ def test_counts_refused_for_a_column_on_no_grid(tmp_path):
     with pytest.raises(VendorLogError, match="column 'wrist_yaw': cannot recover counts") as caught:
         read_vendor_log(path, counts=True)
     assert str(path) in str(caught.value) and caught.value.column == "wrist_yaw"
+
+
+def test_vendor_log_errors_are_recording_errors():
+    from glove_estimators.recordings._files import RecordingError
+    assert issubclass(VendorLogError, RecordingError) and issubclass(VendorLogError, ValueError)
