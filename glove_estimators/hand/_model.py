@@ -134,7 +134,8 @@ class HandModel:
     >>> pose = hand.forward_kinematics(pd.DataFrame({"index_mpj": [0.0, 90.0]}))
     >>> pose.fingertips.shape
     (2, 5, 3)
-    >>> round(float(pose.fingertips[0, 1, 0] - pose.joints[0, 1, 0, 0]), 1)  # straight index
+    >>> import numpy as np
+    >>> round(float(np.linalg.norm(pose.fingertips[0, 1] - pose.joints[0, 1, 0])), 1)  # straight index
     92.2
     """
 
