@@ -10,10 +10,12 @@ from .recordings import LabelError, check_labels
 from .hand import HandModel
 from .simulation import GloveSimulator, simulate_session
 from .calibrators import CalibrationError, IsosurfaceAbductionCalibrator, LinearAbductionCalibrator, LinearFlexCalibrator, RegressionCalibrator
+from .calibrators import comparison_pipelines, make_calibration_pipeline
 
 __all__ = [
     "__version__",
     "CYBERGLOVE_18", "CYBERGLOVE_22", "DG5_16", "GloveLayout", "Sensor", "get_layout",
     "LabelError", "check_labels", "HandModel", "GloveSimulator", "simulate_session",
     "CalibrationError", "IsosurfaceAbductionCalibrator", "LinearAbductionCalibrator", "LinearFlexCalibrator", "RegressionCalibrator",
+    "comparison_pipelines", "make_calibration_pipeline",
 ]

@@ -3,8 +3,9 @@
 from ._base import BaseCalibrator, CalibrationError
 from ._isosurface import IsosurfaceAbductionCalibrator
 from ._linear import LinearAbductionCalibrator, LinearFlexCalibrator, RegressionCalibrator
+from ._pipelines import comparison_pipelines, make_calibration_pipeline
 
 __all__ = [
     "BaseCalibrator", "CalibrationError", "IsosurfaceAbductionCalibrator", "LinearAbductionCalibrator", "LinearFlexCalibrator",
-    "RegressionCalibrator",
+    "RegressionCalibrator", "comparison_pipelines", "make_calibration_pipeline",
 ]

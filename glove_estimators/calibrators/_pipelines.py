@@ -1,0 +1,40 @@
+"""Ready-made pipelines: the paper's method and its two baselines, with pandas output."""
+
+from __future__ import annotations
+
+from sklearn.pipeline import make_pipeline
+
+from ._isosurface import IsosurfaceAbductionCalibrator
+from ._linear import LinearAbductionCalibrator, LinearFlexCalibrator, RegressionCalibrator
+
+
+def make_calibration_pipeline(*steps, memory=None):
+    """``sklearn.pipeline.make_pipeline`` with pandas output, so every step finds its columns by name.
+
+    Examples
+    --------
+    >>> from glove_estimators import (IsosurfaceAbductionCalibrator, LinearFlexCalibrator,
+    ...                               make_calibration_pipeline)
+    >>> pipe = make_calibration_pipeline(IsosurfaceAbductionCalibrator(), LinearFlexCalibrator())
+    >>> [name for name, _ in pipe.steps]
+    ['isosurfaceabductioncalibrator', 'linearflexcalibrator']
+    """
+    return make_pipeline(*steps, memory=memory).set_output(transform="pandas")
+
+
+def comparison_pipelines(lut_resolution=64):
+    """The three calibrations the paper compares, each converting every sensor.
+
+    Returns
+    -------
+    dict of str to Pipeline
+        ``"linear"``: two-point flex and two-point abduction (the vendor's
+        method); ``"regression"``: the linear-regression baseline;
+        ``"isosurface"``: the paper's abduction calibration with two-point flex.
+    """
+    return {
+        "linear": make_calibration_pipeline(LinearFlexCalibrator(), LinearAbductionCalibrator()),
+        "regression": make_calibration_pipeline(RegressionCalibrator()),
+        "isosurface": make_calibration_pipeline(IsosurfaceAbductionCalibrator(lut_resolution=lut_resolution),
+                                                LinearFlexCalibrator()),
+    }
