@@ -220,7 +220,11 @@ def lut_lookup(lut, domain, s_left, s_right, out_of_domain="clamp"):
             np.subtract(s_right[start:stop], lo_right, out=u, dtype=np.float64)
             u *= right_scale
             if out_of_domain == "nan":
-                outside = (t < 0) | (t > n_left - 1) | (u < 0) | (u > n_right - 1)
+                # on the readings, not on t and u: rounding in the scaling must not push an
+                # edge reading outside
+                readings_left, readings_right = s_left[start:stop], s_right[start:stop]
+                outside = ((readings_left < lo_left) | (readings_left > hi_left)
+                           | (readings_right < lo_right) | (readings_right > hi_right))
             if clamp:
                 np.clip(t, 0, n_left - 1, out=t)
                 np.clip(u, 0, n_right - 1, out=u)
