@@ -5,6 +5,7 @@ calibration* (CGI 2004) and the two baselines it compares against.
 """
 
 from ._version import __version__
+from ._persistence import CalibrationFileError, load, save
 from .hand import CYBERGLOVE_18, CYBERGLOVE_22, DG5_16, GloveLayout, Sensor, get_layout
 from .recordings import LabelError, check_labels
 from .hand import HandModel
@@ -13,7 +14,7 @@ from .calibrators import CalibrationError, IsosurfaceAbductionCalibrator, Linear
 from .calibrators import comparison_pipelines, make_calibration_pipeline
 
 __all__ = [
-    "__version__",
+    "__version__", "CalibrationFileError", "load", "save",
     "CYBERGLOVE_18", "CYBERGLOVE_22", "DG5_16", "GloveLayout", "Sensor", "get_layout",
     "LabelError", "check_labels", "HandModel", "GloveSimulator", "simulate_session",
     "CalibrationError", "IsosurfaceAbductionCalibrator", "LinearAbductionCalibrator", "LinearFlexCalibrator", "RegressionCalibrator",
