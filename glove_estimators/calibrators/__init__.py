@@ -4,8 +4,9 @@ from ._base import BaseCalibrator, CalibrationError
 from ._isosurface import IsosurfaceAbductionCalibrator
 from ._linear import LinearAbductionCalibrator, LinearFlexCalibrator, RegressionCalibrator
 from ._pipelines import comparison_pipelines, make_calibration_pipeline
+from ._rezero import rezero
 
 __all__ = [
     "BaseCalibrator", "CalibrationError", "IsosurfaceAbductionCalibrator", "LinearAbductionCalibrator", "LinearFlexCalibrator",
-    "RegressionCalibrator", "comparison_pipelines", "make_calibration_pipeline",
+    "RegressionCalibrator", "comparison_pipelines", "make_calibration_pipeline", "rezero",
 ]

@@ -1,0 +1,106 @@
+"""Re-zeroing a saved calibration after the glove was taken off and put back on."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pandas as pd
+from sklearn.utils.validation import check_is_fitted
+
+from ..maths import lut_lookup
+from ._isosurface import IsosurfaceAbductionCalibrator
+from ._linear import _LinearCalibrator
+
+
+def rezero(calibration, X_flat, flat_angles=None):
+    """Update a calibration's offsets from a few seconds of the ``flat`` posture.
+
+    A new donning shifts every sensor's offset while its gain stays nearly
+    the same. ``rezero`` keeps the gains and moves the offsets so that the
+    flat posture reads its flat angles again: for a linear calibrator, the
+    line's intercept; for the isosurface, the LUT's domain by the drift of the
+    two flex neighbours (the surface's origin is the flat posture) and its
+    values by the abduction sensor's drift.
+
+    Parameters
+    ----------
+    calibration : fitted calibrator or Pipeline of calibrators
+        Not changed; a re-zeroed copy is returned.
+    X_flat : DataFrame
+        Raw readings of the flat posture (fingers straight and together,
+        thumb alongside, wrist straight), a few seconds are enough.
+    flat_angles : dict, optional
+        Angles of that posture in degrees, ``{sensor: angle}``; 0 for every
+        sensor by default.
+
+    Returns
+    -------
+    calibration : the re-zeroed copy
+    drift : pandas.DataFrame
+        Per sensor, the ``step`` that owns it and how far its flat reading had
+        drifted (``drift``, in that step's input units: counts for the first
+        step) and in degrees (``drift_deg``).
+
+    Examples
+    --------
+    >>> from glove_estimators import comparison_pipelines, simulate_session
+    >>> from glove_estimators.calibrators import rezero
+    >>> X, y = simulate_session(seed=0, n_repetitions=1)
+    >>> pipe = comparison_pipelines(lut_resolution=16)["linear"].fit(X, y)
+    >>> flat = X[(y["motion"] == "flat").to_numpy()] + 6.0     # the glove sits differently now
+    >>> fixed, drift = rezero(pipe, flat)
+    >>> round(float(drift.loc["index_mpj", "drift"]), 1)
+    6.0
+    >>> bool(abs(fixed.transform(flat)["index_mpj"].median()) < 1e-9)
+    True
+    """
+    check_is_fitted(calibration)
+    if not isinstance(X_flat, pd.DataFrame) or len(X_flat) == 0:
+        raise ValueError("X_flat must be a non-empty DataFrame of readings of the flat posture")
+    flat_angles = flat_angles or {}
+    updated = copy.deepcopy(calibration)
+    steps = [step for _, step in updated.steps] if hasattr(updated, "steps") else [updated]
+    data, rows = X_flat, []
+    for step in steps:
+        values = step._validate_X(data, reset=False)
+        medians = np.median(values.astype(np.float64), axis=0)
+        if isinstance(step, _LinearCalibrator):
+            rows += _rezero_linear(step, medians, flat_angles)
+        elif isinstance(step, IsosurfaceAbductionCalibrator):
+            rows += _rezero_isosurface(step, medians, flat_angles)
+        else:
+            raise TypeError(f"rezero knows glove_estimators calibrators, not {type(step).__name__}")
+        data = step.transform(data)
+        if not isinstance(data, pd.DataFrame):
+            data = pd.DataFrame(data, columns=X_flat.columns, index=X_flat.index)
+    drift = pd.DataFrame(rows, columns=["sensor", "step", "drift", "drift_deg"]).set_index("sensor")
+    return updated, drift
+
+
+def _rezero_linear(step, medians, flat_angles):
+    rows = []
+    for k, (position, sensor) in enumerate(zip(step.columns_, step.sensors_, strict=True)):
+        reads_as = step.intercept_[k] + step.slope_[k] * medians[position]
+        error = reads_as - flat_angles.get(sensor, 0.0)
+        step.intercept_[k] -= error
+        rows.append((sensor, type(step).__name__, error / step.slope_[k], error))
+    return rows
+
+
+def _rezero_isosurface(step, medians, flat_angles):
+    rows = []
+    for k, (position, sensor) in enumerate(zip(step.columns_, step.sensors_, strict=True)):
+        surface = step.surfaces_[sensor]
+        left, right = step.neighbour_columns_[k]
+        flex_drift = medians[[left, right]] - np.asarray(surface["plane_origin"], dtype=float)
+        step.domains_[k] += np.repeat(flex_drift, 2)
+        # At the flat posture's abduction, S0 - s_abd must equal angle / gain.
+        s0 = float(lut_lookup(step.luts_[k], step.domains_[k], medians[left], medians[right]))
+        target = flat_angles.get(sensor, 0.0) / step.gains_[k]
+        error = (s0 - medians[position]) - target
+        step.luts_[k] -= error
+        surface["plane_origin"] = np.asarray(surface["plane_origin"], dtype=float) + flex_drift
+        surface["domain"], surface["lut"] = step.domains_[k].copy(), step.luts_[k].copy()
+        rows.append((sensor, type(step).__name__, -error, error * step.gains_[k]))
+    return rows
