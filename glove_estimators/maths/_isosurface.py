@@ -215,8 +215,8 @@ def project_to_plane(points, origin, direction):
     (array([2.]), array([7.]))
     """
     points = np.asarray(points, dtype=np.float64)
-    return (points[:, :2] - np.asarray(origin, dtype=np.float64)) @ np.asarray(direction, dtype=np.float64), \
-        points[:, 2].copy()
+    x = (points[:, :2] - np.asarray(origin, dtype=np.float64)) @ np.asarray(direction, dtype=np.float64)
+    return x, points[:, 2].copy()
 
 
 def plane_to_points(x, y, origin, direction):

@@ -153,6 +153,9 @@ def tabulate_surface(points, domain, resolution):
 def lut_lookup(lut, domain, s_left, s_right, out_of_domain="clamp"):
     """Bilinear look-up of S0 in a LUT, vectorised for whole recordings.
 
+    This is the S0(s_left, s_right) of Eq. 2, theta = gain * (S0 - s_abd),
+    evaluated on every glove frame.
+
     Parameters
     ----------
     lut : array-like of shape (R_left, R_right)
