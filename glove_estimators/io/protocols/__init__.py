@@ -1,0 +1,32 @@
+"""Sans-I/O parsers and encoders of the glove serial protocols (DESIGN.md section 4).
+
+Bytes go in, events come out; nothing here opens a port, starts a thread or
+reads a clock. The same parser serves a serial line, a socket or a log file.
+"""
+
+from ._cyberglove import (
+    BAUDRATE as CYBERGLOVE_BAUDRATE,
+    COMMAND_ARGUMENT_LENGTHS, ECHOED_COMMANDS, ERROR_MEANINGS, FIXED_LENGTH_QUERIES, SAMPLE,
+    STATUS_LIGHT, STATUS_PLUGGED_IN, STATUS_WRIST_SWITCH, STOP_STREAMING, STREAM,
+    CommandEcho, CyberGloveParser, GloveErrorReply, QueryReply,
+    decode_timestamps, encode_echo, encode_error, encode_query_reply, encode_records,
+    encode_timestamps, parse_cyberglove_stream, period_command, period_seconds, period_words,
+    query_command, record_length, status_byte, status_command, timestamp_command,
+)
+from ._dg5 import (
+    BAUDRATE as DG5_BAUDRATE,
+    INFO_LENGTH, PACKET_LENGTH, DG5Parser, Info, encode_info, encode_packets, parse_dg5_stream,
+)
+from ._framing import Frames, ParserCounters, StreamExtras
+
+__all__ = [
+    "CYBERGLOVE_BAUDRATE", "COMMAND_ARGUMENT_LENGTHS", "ECHOED_COMMANDS", "ERROR_MEANINGS",
+    "FIXED_LENGTH_QUERIES", "SAMPLE", "STATUS_LIGHT", "STATUS_PLUGGED_IN", "STATUS_WRIST_SWITCH",
+    "STOP_STREAMING", "STREAM", "CommandEcho", "CyberGloveParser", "GloveErrorReply", "QueryReply",
+    "decode_timestamps", "encode_echo", "encode_error", "encode_query_reply", "encode_records",
+    "encode_timestamps", "parse_cyberglove_stream", "period_command", "period_seconds", "period_words",
+    "query_command", "record_length", "status_byte", "status_command", "timestamp_command",
+    "DG5_BAUDRATE", "INFO_LENGTH", "PACKET_LENGTH", "DG5Parser", "Info", "encode_info",
+    "encode_packets", "parse_dg5_stream",
+    "Frames", "ParserCounters", "StreamExtras",
+]
