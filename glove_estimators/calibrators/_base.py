@@ -179,7 +179,9 @@ class BaseCalibrator(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
 
 def _refuse_non_finite(X, names, index):
     """Name the column and row of the first NaN or inf, which sklearn's own message does not."""
-    bad = ~np.isfinite(X)
+    if X.size == 0 or np.isfinite(X.sum()):  # one pass: a NaN or inf makes the sum non-finite
+        return
+    bad = ~np.isfinite(X)  # the sum may also have overflowed: look properly
     if bad.any():
         row, col = np.argwhere(bad)[0]
         column = repr(str(names[col])) if names is not None else f"{col}"

@@ -200,7 +200,8 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
                 f"width matches no layout; pass a DataFrame with sensor-named columns")
         names = getattr(self, "feature_names_in_", None)
         names = None if names is None else [str(n) for n in names]
-        sensor = self._resolve_layout(names, n_features)[col.sensor]
+        layout = self._resolve_layout(names, n_features)
+        sensor = layout[col.sensor]
         positions = []
         for neighbour in sensor.neighbours:
             if names is None:
@@ -255,7 +256,7 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         return float(np.median(nominal)) / distance
 
     def _transform_array(self, X):
-        out = X.copy()
+        out = X.copy(order="K")  # keeps a DataFrame's column-major layout: one memcpy
         for k, position in enumerate(self.columns_):
             left, right = self.neighbour_columns_[k]
             s0 = lut_lookup(self.luts_[k], self.domains_[k], X[:, left], X[:, right], self.out_of_domain)

@@ -13,6 +13,8 @@ from ._base import BaseCalibrator, CalibrationError, reading_resolution
 
 #: A two-point calibration is refused when its points lie closer than this many noise deviations.
 MIN_SEPARATION_IN_NOISE = 3.0
+#: From this many rows on, transform works column by column in place instead of gathering the owned columns.
+_COLUMNWISE_FROM_ROWS = 4096
 #: A sensor whose readings span fewer reading steps (counts, on a quantised glove) never moved.
 MIN_SPAN_IN_STEPS = 5
 
@@ -21,9 +23,22 @@ class _LinearCalibrator(BaseCalibrator):
     """A line ``angle = intercept + slope * reading`` per owned column."""
 
     def _transform_array(self, X):
-        out = X.copy()
-        owned = X[:, self.columns_].astype(np.float64, copy=False)
-        out[:, self.columns_] = self.intercept_ + self.slope_ * owned
+        # order="K" keeps a DataFrame's column-major layout, so the copy is one memcpy.
+        out = X.copy(order="K")
+        if X.shape[0] < _COLUMNWISE_FROM_ROWS:
+            out[:, self.columns_] = self.slope_ * X[:, self.columns_].astype(np.float64) + self.intercept_
+            return out
+        # Long inputs: column by column, in place, to stay in cache; the same operations as above.
+        scratch = np.empty(X.shape[0], dtype=np.float64) if X.dtype != np.float64 else None
+        for position, slope, intercept in zip(self.columns_, self.slope_, self.intercept_, strict=True):
+            column = out[:, position]
+            if scratch is None:
+                np.multiply(column, slope, out=column)
+                np.add(column, intercept, out=column)
+            else:
+                np.multiply(column, slope, out=scratch, dtype=np.float64)
+                np.add(scratch, intercept, out=scratch)
+                column[:] = scratch
         return out
 
     def _store_lines(self, owned, lines):
