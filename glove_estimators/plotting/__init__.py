@@ -1,0 +1,27 @@
+"""Figures of the paper: the coupling tables, the isosurface, the regression fit, the traces and the hands.
+
+Each function returns a :class:`matplotlib.figure.Figure` made without
+``pyplot``, so it is thread-safe and needs no display; write it with
+:func:`save_figure`. matplotlib is the optional ``plot`` extra
+(``pip install glove_estimators[plot]``), imported only when a figure is made.
+
+========================  =================================================
+function                  the paper's
+========================  =================================================
+plot_coupling_tables      Tables 1-3, beside the paper's numbers
+plot_isosurface           Figs. 5 and 6: trajectories, cubics, spine, S0
+plot_abduction_traces     Figs. 7 and 9: abduction along the trajectories
+plot_regression_fit       Fig. 8: angle/sensor pairs and the fitted line
+plot_hand_postures        Fig. 10: virtual hands side by side
+========================  =================================================
+"""
+
+from ._figures import (
+    METHOD_COLOURS, plot_abduction_traces, plot_coupling_tables, plot_hand_postures, plot_isosurface,
+    plot_regression_fit, save_figure,
+)
+
+__all__ = [
+    "METHOD_COLOURS", "plot_abduction_traces", "plot_coupling_tables", "plot_hand_postures", "plot_isosurface",
+    "plot_regression_fit", "save_figure",
+]

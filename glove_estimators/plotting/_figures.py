@@ -1,0 +1,574 @@
+"""The paper's tables and figures drawn from our recordings and fitted calibrators.
+
+Every function builds a :class:`matplotlib.figure.Figure` directly, never
+through ``pyplot``, so that figures can be made from several threads and on a
+headless machine; :func:`save_figure` writes one to a file. matplotlib is an
+optional dependency and is imported only when a figure is made.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..evaluation._coupling import PAPER_TABLES, paper_coupling_comparison
+from ..evaluation._scoring import calibrated_frame, reference_angles
+from ..hand._layouts import FINGERS, get_layout, layout_for_columns
+from ..hand._model import HandModel
+from ..maths import lut_grid
+from ..recordings._labels import MOTIONS, TRUE_PREFIX, ZERO_MOTIONS, check_labels, nominal_angles, select
+
+#: Line colours of the methods the paper compares, the same in every figure.
+METHOD_COLOURS = {"linear": "tab:blue", "regression": "tab:orange", "isosurface": "tab:green"}
+_TRAJECTORY_COLOURS = {"zero_left": "tab:red", "zero_both": "tab:purple", "zero_right": "tab:cyan"}
+_TABLE_TITLES = {
+    "abduction": "Table 1: proximal flex during abduction",
+    "free_fingers": "Table 2: proximal flex, other fingers moving",
+    "neighbour_flex": "Table 3: abduction during neighbour flexion",
+}
+
+
+def _new_figure(figsize, layout="constrained"):
+    """A pyplot-free Figure, with the ImportError that names the extra when matplotlib is missing."""
+    try:
+        from matplotlib.figure import Figure
+    except ImportError as exc:
+        raise ImportError("glove_estimators.plotting needs matplotlib, an optional dependency: "
+                          "pip install glove_estimators[plot]") from exc
+    return Figure(figsize=figsize, layout=layout)
+
+
+def _add_3d_axes(fig, *args):
+    import mpl_toolkits.mplot3d  # noqa: F401  (registers the "3d" projection on old matplotlib)
+
+    return fig.add_subplot(*args, projection="3d")
+
+
+def save_figure(fig, path, dpi=100) -> Path:
+    """Write a figure to ``path``, creating its folder; the format follows the suffix.
+
+    The image is ``figsize * dpi`` pixels: no tight bounding box crops it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : str or path-like
+    dpi : float, default=100
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from matplotlib.figure import Figure
+    >>> from glove_estimators.plotting import save_figure
+    >>> fig = Figure(figsize=(2, 1))
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     path = save_figure(fig, Path(folder) / "sub" / "empty.png", dpi=50)
+    ...     path.read_bytes()[:4]
+    b'\\x89PNG'
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    return path
+
+
+# -- Tables 1-3 ---------------------------------------------------------------
+
+def plot_coupling_tables(X: pd.DataFrame, y: pd.DataFrame, *, figsize=(12.0, 4.2)):
+    """The paper's Tables 1-3 for a recording, beside the paper's own numbers.
+
+    One panel per table: for each sensor, the total variation and standard
+    deviation of readings that should stay constant, in percent of the
+    sensor's workspace (see :func:`~glove_estimators.evaluation.coupling_table`),
+    the recording's bars solid and the paper's hatched beside them.
+
+    Parameters
+    ----------
+    X : pandas.DataFrame
+        Raw counts.
+    y : pandas.DataFrame
+        Labels holding ``abduct_sweep``, ``hold_still`` of every finger, the
+        ``zero_*`` trajectories of every pair and the ``flat``, ``fist`` and
+        ``spread`` postures.
+    figsize : (float, float), default=(12.0, 4.2)
+        In inches.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    See Also
+    --------
+    glove_estimators.evaluation.paper_coupling_comparison : the numbers drawn.
+
+    Examples
+    --------
+    >>> from glove_estimators import simulate_session
+    >>> from glove_estimators.plotting import plot_coupling_tables
+    >>> X, y = simulate_session(seed=0, n_repetitions=1)
+    >>> fig = plot_coupling_tables(X, y)
+    >>> [ax.get_title() for ax in fig.axes][2]
+    'Table 3: abduction during neighbour flexion'
+    """
+    comparison = paper_coupling_comparison(X, y)
+    fig = _new_figure(figsize)
+    axes = fig.subplots(1, len(PAPER_TABLES), sharey=False)
+    width = 0.2
+    bars = (("tv_%", "tv (this recording)", "tab:blue", None, -1.5),
+            ("paper_tv_%", "tv (paper)", "tab:blue", "///", -0.5),
+            ("sd_%", "sd (this recording)", "tab:orange", None, 0.5),
+            ("paper_sd_%", "sd (paper)", "tab:orange", "///", 1.5))
+    for ax, experiment in zip(axes, PAPER_TABLES, strict=True):
+        table = comparison.loc[experiment]
+        x = np.arange(len(table))
+        for column, label, colour, hatch, offset in bars:
+            solid = hatch is None
+            drawn = ax.bar(x + offset * width, table[column].to_numpy(dtype=float), width, label=label,
+                           color=colour if solid else "white", edgecolor=colour, hatch=hatch)
+            ax.bar_label(drawn, fmt="%.0f", fontsize=7, padding=1)
+        ax.set_xticks(x, [_short_sensor_name(s) for s in table.index])
+        ax.set_title(_TABLE_TITLES[experiment], fontsize=10)
+        ax.set_ylabel("% of the sensor's workspace")
+        ax.margins(y=0.12)
+    axes[0].legend(fontsize=8, loc="upper left")
+    return fig
+
+
+def _short_sensor_name(sensor):
+    """``index_mpj`` -> ``index``; ``middle_index_abduction`` -> ``IM`` (the paper's table labels)."""
+    if sensor.endswith("_abduction"):
+        first, second = sensor.split("_")[:2]
+        return (second[0] + first[0]).upper()
+    return sensor.split("_")[0]
+
+
+# -- Figs. 7 and 9 ------------------------------------------------------------
+
+def _pair_sensor(pair, columns):
+    layout = layout_for_columns(columns) or get_layout("cyberglove_22")
+    for sensor in layout.sensors:
+        if sensor.pair == pair:
+            return sensor.name
+    pairs = sorted({s.pair for s in layout.sensors if s.pair})
+    raise ValueError(f"unknown finger pair {pair!r}; choose one of {', '.join(pairs)}")
+
+
+def plot_abduction_traces(angles_by_method: dict, y: pd.DataFrame, pair: str, motions=ZERO_MOTIONS, *,
+                          repetition=None, figsize=None):
+    """Calibrated abduction against sample index along one pair's trajectories (the paper's Figs. 7 and 9).
+
+    One panel per motion; in each, one line per method and the reference
+    angle (the ground truth ``true_<sensor>`` when ``y`` has it, as the
+    simulator writes, else the nominal angle of the protocol). The zero
+    trajectories (the default) are Fig. 7a-c and Fig. 9a; pass
+    ``motions=("wedge_left", "wedge_both", "wedge_right")`` for the unlearned
+    25-degree wedge of Fig. 7d and Fig. 9b.
+
+    Parameters
+    ----------
+    angles_by_method : dict of str to pandas.DataFrame
+        Calibrated angles in degrees, each with the rows of ``y``, for
+        example ``{name: pipeline.transform(X)}``. The names ``"linear"``,
+        ``"regression"`` and ``"isosurface"`` keep their colours across
+        figures.
+    y : pandas.DataFrame
+        Labels of the same samples.
+    pair : {"index_middle", "middle_ring", "ring_pinky"}
+    motions : sequence of str, default=("zero_left", "zero_both", "zero_right")
+    repetition : int, optional
+        Draw one repetition only; by default all of them, one after the
+        other, with a dotted line where a new one starts.
+    figsize : (float, float), optional
+        In inches; by default 4 inches wide per panel.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Its legend gives each method's RMSE over the samples drawn.
+
+    Raises
+    ------
+    ValueError
+        When a frame does not have the rows of ``y`` or the pair's sensor,
+        or ``y`` holds no sample of one of the motions.
+
+    Examples
+    --------
+    >>> from glove_estimators import LinearAbductionCalibrator, simulate_session
+    >>> from glove_estimators.plotting import plot_abduction_traces
+    >>> X, y = simulate_session(seed=0, n_repetitions=1)
+    >>> linear = LinearAbductionCalibrator().set_output(transform="pandas").fit(X, y)
+    >>> fig = plot_abduction_traces({"linear": linear.transform(X)}, y, "index_middle")
+    >>> [ax.get_title() for ax in fig.axes]
+    ['zero_left', 'zero_both', 'zero_right']
+    """
+    y = check_labels(y)
+    if not angles_by_method:
+        raise ValueError("angles_by_method is empty; pass at least one {method: calibrated angles} entry")
+    motions = (motions,) if isinstance(motions, str) else tuple(motions)
+    sensor = _pair_sensor(pair, next(iter(angles_by_method.values())).columns)
+    for name, angles in angles_by_method.items():
+        if len(angles) != len(y):
+            raise ValueError(f"the angles of {name!r} have {len(angles)} rows but y has {len(y)}; pass the "
+                             f"calibrated angles of the labelled samples")
+        if sensor not in angles.columns:
+            raise ValueError(f"the angles of {name!r} have no column {sensor!r}, the abduction of {pair!r}")
+    reference = reference_angles(y, sensor)
+    reference_label = "true angle" if TRUE_PREFIX + sensor in y.columns else "nominal angle"
+    chosen = np.ones(len(y), dtype=bool) if repetition is None else (y["repetition"] == repetition).to_numpy()
+
+    fig = _new_figure(figsize or (4.0 * len(motions), 3.6))
+    axes = np.atleast_1d(fig.subplots(1, len(motions), sharey=True, squeeze=False)[0])
+    squared = {name: [] for name in angles_by_method}
+    for ax, motion in zip(axes, motions, strict=True):
+        mask = select(y, motion, pair=pair) & chosen
+        if not mask.any():
+            raise ValueError(f"y has no '{motion}' samples of pair {pair!r}"
+                             + ("" if repetition is None else f" in repetition {repetition}"))
+        index = np.arange(mask.sum())
+        for start in np.flatnonzero(np.diff(y["repetition"].to_numpy()[mask]) != 0) + 1:
+            ax.axvline(start, color="0.8", linestyle=":", linewidth=1)
+        for k, (name, angles) in enumerate(angles_by_method.items()):
+            values = angles[sensor].to_numpy(dtype=float)[mask]
+            error = values - reference[mask]
+            squared[name].append(error[np.isfinite(error)] ** 2)
+            ax.plot(index, values, color=METHOD_COLOURS.get(name, f"C{k + 3}"), linewidth=1.2, label=name)
+        ax.plot(index, reference[mask], color="black", linestyle="--", linewidth=1.0, label=reference_label)
+        ax.set_title(motion, fontsize=10)
+        ax.set_xlabel("sample")
+    axes[0].set_ylabel(f"{sensor} (deg)")
+    handles, labels = axes[0].get_legend_handles_labels()
+    for i, name in enumerate(angles_by_method):
+        labels[i] = f"{name} (RMSE {np.sqrt(np.mean(np.concatenate(squared[name]))):.1f} deg)"
+    fig.legend(handles, labels, loc="outside lower center", ncols=len(labels), fontsize=8)
+    fig.suptitle(f"Abduction of the {pair.replace('_', '-')} pair", fontsize=11)
+    return fig
+
+
+# -- Figs. 5 and 6 ------------------------------------------------------------
+
+def _find_fitted_step(estimator, attribute, what):
+    """The fitted step of ``estimator`` (itself or a Pipeline step) that has ``attribute``, and the steps before it."""
+    if hasattr(estimator, attribute):
+        return estimator, None
+    steps = getattr(estimator, "steps", None)
+    if steps is None:
+        raise ValueError(f"expected a fitted {what} or a fitted Pipeline holding one, got {type(estimator).__name__}; "
+                         f"fit it first")
+    for k, (_, step) in enumerate(steps):
+        if hasattr(step, attribute):
+            return step, (estimator[:k] if k else None)
+    raise ValueError(f"the pipeline has no fitted {what} step (steps: {', '.join(n for n, _ in steps)}); fit it first")
+
+
+def _what_the_step_saw(upstream, X):
+    """``X`` as the step after ``upstream`` saw it in ``fit``: transformed by the steps before it."""
+    return X if upstream is None else calibrated_frame(upstream, X)
+
+
+def plot_isosurface(calibrator, sensor: str, X=None, y=None, *, figsize=(11.0, 9.0), view=None):
+    """The zero-abduction isosurface S0 of one sensor, step by step (the paper's Figs. 5 and 6).
+
+    Four 3D panels over ``(s_left, s_right, s_abd)``, in the order of Fig. 6:
+
+    1. the recorded ``zero_left`` / ``zero_both`` / ``zero_right``
+       trajectories (Fig. 5c; drawn when ``X`` and ``y`` are given) and the
+       three vertical planes of step 1 (Eq. 3);
+    2. the three cubics sharing their constant term, sampled equidistantly
+       in arc length (step 2);
+    3. the parabolas through each triplet of curve samples, their extrema on
+       the ``both`` curve: the spine (step 3);
+    4. the triangulated surface and, as a wireframe, the look-up table that
+       ``transform`` reads (step 4).
+
+    Parameters
+    ----------
+    calibrator : IsosurfaceAbductionCalibrator or Pipeline
+        Fitted; a pipeline is searched for its isosurface step, and ``X`` is
+        passed through the steps before it, so the trajectories are drawn in
+        the units the surface was fitted in.
+    sensor : str
+        An abduction sensor the calibrator owns, e.g.
+        ``"middle_index_abduction"``.
+    X, y : pandas.DataFrame, optional
+        Raw readings and labels holding that sensor's zero trajectories.
+    figsize : (float, float), default=(11.0, 9.0)
+        In inches.
+    view : (float, float), optional
+        Elevation and azimuth of the camera, in degrees. By default the
+        camera looks across the ``both`` plane, 75 degrees off it, so that
+        the spine is seen from the side rather than end-on.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from glove_estimators import IsosurfaceAbductionCalibrator, simulate_session
+    >>> from glove_estimators.plotting import plot_isosurface
+    >>> X, y = simulate_session(seed=0, n_repetitions=1)
+    >>> calib = IsosurfaceAbductionCalibrator(lut_resolution=16).fit(X, y)
+    >>> fig = plot_isosurface(calib, "middle_index_abduction", X, y)
+    >>> len(fig.axes), fig.axes[0].get_xlabel()
+    (4, 's_left: index_mpj')
+    """
+    step, upstream = _find_fitted_step(calibrator, "surfaces_", "IsosurfaceAbductionCalibrator")
+    if sensor not in step.surfaces_:
+        raise ValueError(f"the calibrator has no isosurface for {sensor!r}; it calibrated "
+                         f"{', '.join(map(str, step.surfaces_))}")
+    surface = step.surfaces_[sensor]
+    left_name, right_name = surface["neighbours"]
+    trajectories = {}
+    if X is not None:
+        if y is None:
+            raise ValueError("pass y with X: the labels pick the zero trajectories out of X")
+        y = check_labels(y, len(X))
+        seen = _what_the_step_saw(upstream, X)
+        pair = _pair_sensor_pair(sensor, X.columns)
+        for motion in ZERO_MOTIONS:
+            mask = select(y, motion, pair=pair)
+            trajectories[motion] = seen[[left_name, right_name, sensor]].to_numpy(dtype=float)[mask]
+
+    curves, parabolas = surface["curve_samples"], surface["parabola_samples"]
+    points, lut, domain = surface["surface_points"], surface["lut"], surface["domain"]
+    heights = np.concatenate([lut.ravel(), points[:, 2]] + [t[:, 2] for t in trajectories.values()])
+    z_range = (heights.min(), heights.max())
+
+    fig = _new_figure(figsize, layout=None)
+    fig.subplots_adjust(left=0.02, right=0.98, bottom=0.05, top=0.93, wspace=0.05, hspace=0.12)
+    titles = ("1. zero trajectories and their planes", "2. shared cubics, sampled by arc length",
+              "3. parabola spine through each triplet", "4. triangulated S0 and its look-up table")
+    axes = [_add_3d_axes(fig, 2, 2, k + 1) for k in range(4)]
+    view = view or _side_view(surface)
+    for k, ax in enumerate(axes):
+        ax.view_init(*view)
+        ax.set_title(titles[k], fontsize=10)
+        ax.set_xlabel(f"s_left: {left_name}", fontsize=8)
+        ax.set_ylabel(f"s_right: {right_name}", fontsize=8)
+        ax.set_zlabel(f"s_abd: {sensor}", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.set_xlim(domain[0], domain[1])
+        ax.set_ylim(domain[2], domain[3])
+        ax.set_zlim(*z_range)
+
+    for motion, data in trajectories.items():
+        axes[0].scatter(*data.T, s=2, color=_TRAJECTORY_COLOURS[motion], alpha=0.5, label=motion)
+    _draw_planes(axes[0], surface, z_range)
+    for curve, motion in zip(curves, ZERO_MOTIONS, strict=True):
+        for ax in axes[1:3]:
+            ax.plot(*curve.T, marker="o", markersize=3, color=_TRAJECTORY_COLOURS[motion],
+                    label=f"{motion.split('_')[1]} cubic")
+    for ax in axes[1:2]:
+        for data in trajectories.values():
+            ax.scatter(*data.T, s=1, color="0.6", alpha=0.25)
+    for parabola in parabolas:
+        axes[2].plot(*parabola.T, color="0.3", linewidth=0.8, marker=".", markersize=2)
+    axes[3].plot_trisurf(points[:, 0], points[:, 1], points[:, 2], cmap="viridis", alpha=0.8, linewidth=0.1,
+                         edgecolor="0.3")
+    left_nodes, right_nodes = lut_grid(domain, lut.shape)
+    grid_left, grid_right = np.meshgrid(left_nodes, right_nodes, indexing="ij")
+    axes[3].plot_wireframe(grid_left, grid_right, lut, color="black", linewidth=0.3,
+                           rcount=min(lut.shape[0], 24), ccount=min(lut.shape[1], 24))
+    for ax in axes[:2]:
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7, loc="upper right")
+    fig.suptitle(f"Zero-abduction isosurface S0 of {sensor} (gain {surface['gain']:.3g} deg per unit)", fontsize=11)
+    return fig
+
+
+def _side_view(surface):
+    """Elevation and azimuth that see the ``both`` plane from the side, in the axes' own scaling."""
+    lo_left, hi_left, lo_right, hi_right = surface["domain"]
+    d_left, d_right = surface["plane_directions"][1]
+    along = np.degrees(np.arctan2(d_right / (hi_right - lo_right), d_left / (hi_left - lo_left)))
+    return 25.0, float(along - 75.0)
+
+
+def _pair_sensor_pair(sensor, columns):
+    layout = layout_for_columns(columns) or get_layout("cyberglove_22")
+    if sensor not in layout or layout[sensor].pair is None:
+        raise ValueError(f"{sensor!r} is not a finger abduction sensor of the {layout.name} layout")
+    return layout[sensor].pair
+
+
+def _draw_planes(ax, surface, z_range):
+    """The three vertical planes of step 1, from their common line to where each curve leaves the data."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    origin = np.asarray(surface["plane_origin"], dtype=float)
+    for direction, end, motion in zip(surface["plane_directions"], surface["curve_ends"], ZERO_MOTIONS, strict=True):
+        far = origin + end * np.asarray(direction, dtype=float)
+        corners = [(*origin, z_range[0]), (*far, z_range[0]), (*far, z_range[1]), (*origin, z_range[1])]
+        ax.add_collection3d(Poly3DCollection([corners], facecolor=_TRAJECTORY_COLOURS[motion], alpha=0.12,
+                                             edgecolor=_TRAJECTORY_COLOURS[motion], linewidth=0.5))
+
+
+# -- Fig. 8 -------------------------------------------------------------------
+
+def plot_regression_fit(regression_calibrator, X: pd.DataFrame, y: pd.DataFrame, sensor: str, *, figsize=(7.0, 4.8)):
+    """The labelled angle/sensor pairs of one sensor and the regression line through them (the paper's Fig. 8).
+
+    Each labelled sample is drawn at (reading, nominal angle), coloured by
+    its motion. For an abduction sensor the zero-abduction trajectories lie
+    along the reading axis at 0 degrees: the paper's point that they are
+    outliers to any line.
+
+    Parameters
+    ----------
+    regression_calibrator : RegressionCalibrator or Pipeline
+        Fitted; a pipeline is searched for its regression step.
+    X, y : pandas.DataFrame
+        Readings and labels, normally the samples it was fitted on.
+    sensor : str
+        A sensor it calibrated.
+    figsize : (float, float), default=(7.0, 4.8)
+        In inches.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from glove_estimators import RegressionCalibrator, simulate_session
+    >>> from glove_estimators.plotting import plot_regression_fit
+    >>> X, y = simulate_session(seed=0, n_repetitions=1)
+    >>> regression = RegressionCalibrator().fit(X, y)
+    >>> fig = plot_regression_fit(regression, X, y, "middle_index_abduction")
+    >>> fig.axes[0].get_xlabel()
+    'middle_index_abduction reading'
+    """
+    step, upstream = _find_fitted_step(regression_calibrator, "n_points_", "RegressionCalibrator")
+    if sensor not in step.sensors_:
+        raise ValueError(f"the regression calibrator has no line for {sensor!r}; it calibrated "
+                         f"{', '.join(step.sensors_)}")
+    y = check_labels(y, len(X))
+    k = step.sensors_.index(sensor)
+    slope, intercept = float(step.slope_[k]), float(step.intercept_[k])
+    readings = _what_the_step_saw(upstream, X)[sensor].to_numpy(dtype=float)
+    angles = nominal_angles(y, sensor)
+    known = np.isfinite(angles)
+    if not known.any():
+        raise ValueError(f"y labels no nominal angle of {sensor!r}; pass the labelled samples the line was fitted on")
+
+    fig = _new_figure(figsize)
+    ax = fig.subplots()
+    motions = y["motion"].to_numpy()
+    for j, motion in enumerate(m for m in MOTIONS if (known & (motions == m)).any()):
+        mask = known & (motions == motion)
+        ax.scatter(readings[mask], angles[mask], s=8, alpha=0.5, color=f"C{j}", label=f"{motion} ({mask.sum()})")
+    span = np.array([readings[known].min(), readings[known].max()])
+    source = step.points_[sensor]["source"]
+    line = "least-squares line" if source == "regression" else f"two-point line ({source})"
+    ax.plot(span, intercept + slope * span, color="black", linewidth=1.5,
+            label=f"{line}: {slope:.3g} deg/unit, {intercept:+.3g} deg")
+    ax.axhline(0.0, color="0.7", linewidth=0.8, zorder=0)
+    ax.set_xlabel(f"{sensor} reading")
+    ax.set_ylabel("nominal angle (deg)")
+    ax.set_title(f"Regression calibration of {sensor} over {int(known.sum())} labelled samples", fontsize=10)
+    ax.legend(fontsize=7, loc="best")
+    return fig
+
+
+# -- Fig. 10 ------------------------------------------------------------------
+
+def plot_hand_postures(poses: dict, hand=None, *, view=(25.0, -70.0), figsize=None):
+    """Stick-figure virtual hands, one column per source of angles and one row per posture (the paper's Fig. 10).
+
+    The hands come from :meth:`HandModel.forward_kinematics` and stand
+    upright, fingers up, palm towards the camera. Under each one is the gap
+    between the thumb tip and the nearest fingertip: a contact posture that
+    the truth closes and a calibration leaves open is what visual fidelity is
+    about.
+
+    Parameters
+    ----------
+    poses : dict of str to pandas.DataFrame
+        Joint angles in degrees, columns named like the glove sensors, one
+        row per posture, the same rows in every frame; for example
+        ``{"true pose": ..., "regression": ..., "isosurface": ...}``. The
+        rows of the first frame name the postures (its index).
+    hand : HandModel, optional
+        By default ``HandModel()``, a right hand.
+    view : (float, float), default=(25.0, -70.0)
+        Elevation and azimuth of the camera in degrees; azimuth -90 faces
+        the palm squarely, 0 looks from the little-finger side of a right hand.
+    figsize : (float, float), optional
+        In inches; by default 2.6 inches per hand.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from glove_estimators.plotting import plot_hand_postures
+    >>> flat = pd.DataFrame({"index_mpj": [0.0, 80.0]}, index=["flat", "index bent"])
+    >>> spread = flat.assign(middle_index_abduction=20.0)
+    >>> fig = plot_hand_postures({"together": flat, "spread": spread})
+    >>> len(fig.axes)
+    4
+    """
+    if not poses:
+        raise ValueError("poses is empty; pass at least one {name: DataFrame of joint angles} entry")
+    frames = list(poses.values())
+    n_rows = len(frames[0])
+    for name, frame in poses.items():
+        if len(frame) != n_rows:
+            raise ValueError(f"every frame must hold the same postures: {name!r} has {len(frame)} rows, the "
+                             f"first has {n_rows}")
+    if n_rows == 0:
+        raise ValueError("the frames hold no posture")
+    hand = hand or HandModel()
+    joints = {name: hand.forward_kinematics(frame) for name, frame in poses.items()}
+    # Palm frame (x to the fingers, y to the thumb, z out of the back) to plot axes with the fingers up.
+    upright = {name: pose.joints[..., [1, 2, 0]] for name, pose in joints.items()}
+    everything = np.concatenate([np.zeros((1, 3))] + [j.reshape(-1, 3) for j in upright.values()])
+    centre = (everything.max(axis=0) + everything.min(axis=0)) / 2
+    half = (everything.max(axis=0) - everything.min(axis=0)).max() / 2
+
+    fig = _new_figure(figsize or (2.6 * len(poses), 2.6 * n_rows + 0.3), layout=None)
+    fig.subplots_adjust(left=0.05, right=0.99, bottom=0.02, top=1.0 - 0.3 / (2.6 * n_rows + 0.3), wspace=0.0,
+                        hspace=0.05)
+    row_names = [str(label) for label in frames[0].index]
+    for row in range(n_rows):
+        for col, name in enumerate(poses):
+            ax = _add_3d_axes(fig, n_rows, len(poses), row * len(poses) + col + 1)
+            _draw_hand(ax, upright[name][row])
+            gaps = joints[name].thumb_tip_distances()[row]
+            nearest = int(np.argmin(gaps))
+            ax.text2D(0.5, 0.02, f"thumb-{FINGERS[nearest]} gap {gaps[nearest]:.0f} mm", transform=ax.transAxes,
+                      ha="center", fontsize=8)
+            ax.view_init(*view)
+            ax.set_xlim(centre[0] - half, centre[0] + half)
+            ax.set_ylim(centre[1] - half, centre[1] + half)
+            ax.set_zlim(centre[2] - half, centre[2] + half)
+            ax.set_box_aspect((1, 1, 1), zoom=1.3)
+            ax.set_axis_off()
+            if row == 0:
+                ax.set_title(name, fontsize=10)
+            if col == 0:
+                ax.text2D(-0.02, 0.5, row_names[row], transform=ax.transAxes, rotation=90, ha="right",
+                          va="center", fontsize=9)
+    return fig
+
+
+def _draw_hand(ax, joints):
+    """One hand: the palm outline from the wrist through the finger bases, and each finger's links."""
+    bases = joints[:, 0, :]
+    palm = np.vstack([np.zeros(3), bases[1], bases[2], bases[3], bases[4], np.zeros(3), bases[0]])
+    ax.plot(*palm.T, color="0.45", linewidth=1.2)
+    for finger, chain in enumerate(joints):
+        colour = "tab:red" if finger == 0 else "tab:brown"
+        ax.plot(*chain.T, color=colour, linewidth=2.0, marker="o", markersize=2.5)
+    ax.scatter(*joints[:, -1, :].T, s=10, color="black", depthshade=False)
