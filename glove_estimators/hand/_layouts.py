@@ -231,6 +231,17 @@ def layout_for_width(n_columns: int) -> GloveLayout | None:
 
 
 def layout_for_columns(columns) -> GloveLayout | None:
-    """The first layout (CyberGlove 18, CyberGlove 22, 5DT 16) that has every name in ``columns``."""
+    """The layout whose sensors are exactly ``columns``; else the first (CyberGlove 18, CyberGlove 22,
+    5DT 16) that has every name in them.
+
+    The 5DT names are a subset of the CyberGlove ones, so a full 5DT frame is
+    told apart only by matching the whole set.
+
+    Examples
+    --------
+    >>> layout_for_columns(DG5_16.names).name, layout_for_columns(["index_mpj", "ring_dij"]).name
+    ('5dt_16', 'cyberglove_22')
+    """
     names = set(columns)
-    return next((lay for lay in LAYOUTS.values() if names <= set(lay.names)), None)
+    exact = next((lay for lay in LAYOUTS.values() if names == set(lay.names)), None)
+    return exact or next((lay for lay in LAYOUTS.values() if names <= set(lay.names)), None)
