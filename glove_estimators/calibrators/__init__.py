@@ -1,12 +1,13 @@
 """The calibrators: the paper's isosurface method and the baselines it is compared against."""
 
 from ._base import BaseCalibrator, CalibrationError
+from ._chunked import DEFAULT_CHUNK_ROWS, transform_in_chunks
 from ._isosurface import IsosurfaceAbductionCalibrator
 from ._linear import LinearAbductionCalibrator, LinearFlexCalibrator, RegressionCalibrator
 from ._pipelines import comparison_pipelines, make_calibration_pipeline
 from ._rezero import rezero
 
 __all__ = [
-    "BaseCalibrator", "CalibrationError", "IsosurfaceAbductionCalibrator", "LinearAbductionCalibrator", "LinearFlexCalibrator",
+    "BaseCalibrator", "CalibrationError", "DEFAULT_CHUNK_ROWS", "transform_in_chunks", "IsosurfaceAbductionCalibrator", "LinearAbductionCalibrator", "LinearFlexCalibrator",
     "RegressionCalibrator", "comparison_pipelines", "make_calibration_pipeline", "rezero",
 ]

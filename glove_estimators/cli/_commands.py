@@ -11,7 +11,7 @@ import pandas as pd
 from sklearn.model_selection import GridSearchCV, cross_val_score
 
 from .._persistence import load, save
-from ..calibrators import comparison_pipelines, rezero
+from ..calibrators import comparison_pipelines, rezero, transform_in_chunks
 from ..evaluation import RepetitionSplit, get_scorer
 from ..hand._layouts import layout_for_columns
 from ..recordings import WEDGE_MOTIONS, RecordingError, read_recording
@@ -93,16 +93,8 @@ def command_fit(args):
 def command_apply(args):
     pipeline = load(args.calibration)
     X = _read_counts(args.recording)
-    chunk = max(int(args.chunk), 1)
-    parts = []
     with ProgressBar(len(X), "calibrating") as bar:
-        for start in range(0, len(X), chunk):
-            part = pipeline.transform(X.iloc[start:start + chunk])
-            if not isinstance(part, pd.DataFrame):
-                part = pd.DataFrame(part, columns=X.columns, index=X.index[start:start + chunk])
-            parts.append(part)
-            bar.update(len(part))
-    angles = pd.concat(parts) if parts else X.iloc[:0].astype(float)
+        angles = transform_in_chunks(pipeline, X, chunk_rows=max(int(args.chunk), 1), progress=bar.update)
     if args.units == "rad":
         angles = np.deg2rad(angles)
     angles.to_csv(args.output, float_format="%.6g")
