@@ -1,0 +1,626 @@
+"""Serial sources: a real (or emulated) glove on anything pyserial opens, as DataFrames.
+
+The sources are thin shells around the sans-I/O parsers of
+:mod:`glove_estimators.io.protocols`: they move bytes from the port into a
+parser, turn its events into DataFrames and typed errors, and keep the
+port's trouble (timeouts, a vanished device) from surfacing as a traceback
+from deep inside pyserial.
+"""
+
+from __future__ import annotations
+
+import io
+import select
+import time
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+import serial
+
+from ..hand._layouts import CYBERGLOVE_18, CYBERGLOVE_22, DG5_16, GloveLayout, get_layout
+from .protocols import _cyberglove as cyberglove
+from .protocols import _dg5 as dg5
+from .protocols._framing import Frames
+
+#: Index name of the frames a source yields: the host's ``time.monotonic()`` at receipt.
+TIME_INDEX = "host_time"
+# How long the line must stay silent before the handshake trusts it to be idle.
+_QUIET = 0.05
+_MAX_DRAIN = 2.0
+# Read timeout when the port offers no descriptor to wait on (e.g. loop://, Windows).
+_POLL = 0.02
+
+
+class GloveError(Exception):
+    """Base of the errors a glove source raises."""
+
+
+class GloveTimeout(GloveError, TimeoutError):
+    """The glove did not answer, or stopped sending, within the timeout and its retries."""
+
+
+class GloveNotPluggedIn(GloveError):
+    """The interface box reports that the sensor glove is not plugged in (``eg``)."""
+
+
+class GloveDisconnected(GloveError, ConnectionError):
+    """The port could not be opened, or went away (cable pulled, device gone)."""
+
+
+class GloveCommandError(GloveError):
+    """The glove answered a command with an error code, or with a reply that makes no sense."""
+
+
+@dataclass(frozen=True)
+class SourceCounters:
+    """What a source has received since its handshake.
+
+    Attributes
+    ----------
+    frames_received : int
+        Records accepted (read out or still buffered).
+    bytes_received, bytes_dropped : int
+        Bytes fed to the parser, and those it dropped re-synchronising.
+    records_dropped : int
+        Records lost, estimated by the parser from the dropped bytes.
+    glove_errors : int
+        Error replies from the glove.
+    timeouts : int
+        Waits that ran out (each followed by a retry, or by :class:`GloveTimeout`).
+    """
+
+    frames_received: int
+    bytes_received: int
+    bytes_dropped: int
+    records_dropped: int
+    glove_errors: int
+    timeouts: int
+
+
+class _PortReader:
+    """Read whatever the port has, waiting at most a given time.
+
+    Ports with a descriptor (posix serial, ptys, socket://) are waited on with
+    select and read without blocking, all available bytes at once; pyserial's
+    ``in_waiting`` of a socket says only 0 or 1. Others (loop://, Windows)
+    fall back to ``read(in_waiting or 1)`` with a short timeout.
+    """
+
+    def __init__(self, port):
+        self._port = port
+        try:
+            self._fd = port.fileno()
+            port.timeout = 0
+        except (AttributeError, OSError, io.UnsupportedOperation, serial.SerialException):
+            self._fd = None
+            port.timeout = _POLL
+
+    def read(self, wait: float) -> bytes:
+        if self._fd is None:
+            return self._port.read(self._port.in_waiting or 1)
+        if not select.select([self._fd], [], [], max(wait, 0.0))[0]:
+            return b""
+        return self._port.read(1 << 16)
+
+
+class _SerialSource:
+    """What both sources share: the port, the frame buffer, reading, errors, closing."""
+
+    _baudrate: int
+
+    def __init__(self, url: str, *, timeout: float, retries: int, serial_options: dict | None):
+        if not timeout > 0:
+            raise ValueError(f"timeout must be a positive number of seconds, got {timeout!r}")
+        if int(retries) != retries or retries < 0:
+            raise ValueError(f"retries must be a whole number >= 0, got {retries!r}")
+        self.url = url
+        self.timeout = float(timeout)
+        self.retries = int(retries)
+        self._blocks: deque = deque()
+        self._n_buffered = 0
+        self._timeouts = 0
+        self._closed = False
+        self._streaming = False
+        options = dict(baudrate=self._baudrate, bytesize=serial.EIGHTBITS, parity=serial.PARITY_NONE,
+                       stopbits=serial.STOPBITS_ONE, xonxoff=False, rtscts=False, dsrdtr=False)
+        options.update(serial_options or {})
+        try:
+            self._port = serial.serial_for_url(url, **options)
+        except (serial.SerialException, OSError, ValueError) as exc:
+            raise GloveDisconnected(f"could not open the glove port {url!r}: {exc}") from None
+        try:
+            self._reader = _PortReader(self._port)
+            self._handshake()
+        except BaseException:
+            self._release()
+            raise
+
+    # --------------------------------------------------------- subclass API
+    def _handshake(self) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _on_event(self, event) -> None:
+        """A non-frame event from the parser."""
+
+    def _meta(self, frames: list[Frames]) -> dict:
+        return {"sample_index": np.concatenate([f.sample_index for f in frames])}
+
+    def _request_frames(self, attempt: int) -> None:
+        """Ask for frames (poll) or restart the stream after a silence (``attempt`` > 0)."""
+
+    # --------------------------------------------------------- public API
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """The sensor column names, in layout order."""
+        return self.layout.names
+
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` was called."""
+        return self._closed
+
+    @property
+    def counters(self) -> SourceCounters:
+        """A :class:`SourceCounters` snapshot."""
+        parsed = self._parser.counters
+        return SourceCounters(frames_received=parsed.records_ok, bytes_received=parsed.bytes_in,
+                              bytes_dropped=parsed.bytes_dropped, records_dropped=parsed.records_dropped,
+                              glove_errors=parsed.glove_errors, timeouts=self._timeouts)
+
+    def read(self, n_frames: int, return_meta: bool = False):
+        """Read exactly ``n_frames`` frames.
+
+        Parameters
+        ----------
+        n_frames : int
+        return_meta : bool, default=False
+            Also return the aligned frame of per-sample metadata.
+
+        Returns
+        -------
+        X : DataFrame of shape (n_frames, n_sensors)
+            Raw counts (as floats) in the layout's columns and nothing else,
+            indexed by the host's ``time.monotonic()`` when the frame was read
+            (``"host_time"``; frames read together share it).
+        meta : DataFrame, only if ``return_meta``
+            Same index: ``sample_index`` (position among the frames received),
+            and for a CyberGlove with those options ``glove_timestamp`` and the
+            status bits ``plugged_in``, ``wrist_switch``, ``light``.
+
+        Raises
+        ------
+        GloveTimeout, GloveNotPluggedIn, GloveDisconnected
+        """
+        self._check_open()
+        n_frames = int(n_frames)
+        if n_frames < 0:
+            raise ValueError(f"n_frames must be >= 0, got {n_frames}")
+        while self._n_buffered < n_frames:
+            self._wait_for_frames()
+        return self._take(n_frames, return_meta)
+
+    def iter_chunks(self, chunk_size: int | None = None, return_meta: bool = False):
+        """Yield frames as DataFrames until the source is closed.
+
+        Parameters
+        ----------
+        chunk_size : int, optional
+            Frames per chunk. None yields whatever has arrived (at least one
+            frame) as soon as it arrives: the lowest latency.
+        return_meta : bool, default=False
+            Yield ``(X, meta)`` pairs, as :meth:`read`.
+        """
+        while not self._closed:
+            if chunk_size is None:
+                if not self._n_buffered:
+                    self._wait_for_frames()
+                yield self._take(self._n_buffered, return_meta)
+            else:
+                yield self.read(chunk_size, return_meta)
+
+    def __iter__(self):
+        return self.iter_chunks()
+
+    def flush(self) -> None:
+        """Forget the frames received but not read, and the bytes still in the port."""
+        self._check_open()
+        self._blocks.clear()
+        self._n_buffered = 0
+        try:
+            self._port.reset_input_buffer()
+        except (serial.SerialException, OSError) as exc:
+            raise self._disconnected(exc) from None
+        self._parser.discard_pending()
+
+    def close(self) -> None:
+        """Stop the stream and release the port. Safe to call twice, and after an error."""
+        if self._closed:
+            return
+        self._closed = True
+        self._release()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        state = "closed" if self._closed else "open"
+        return f"{type(self).__name__}({self.url!r}, layout={self.layout.name!r}, {state})"
+
+    # -------------------------------------------------------------- engine
+    def _release(self) -> None:
+        port = getattr(self, "_port", None)
+        if port is None:
+            return
+        if self._streaming:
+            try:
+                port.write(cyberglove.STOP_STREAMING)
+            except (serial.SerialException, OSError):
+                pass  # the line is gone; there is nothing left to stop
+            self._streaming = False
+        try:
+            port.close()
+        except (serial.SerialException, OSError):
+            pass
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise ValueError(f"I/O operation on a closed {type(self).__name__} ({self.url!r})")
+
+    def _disconnected(self, exc: Exception) -> GloveDisconnected:
+        return GloveDisconnected(f"the glove on {self.url!r} went away ({exc}); "
+                                 f"check the cable and the power, then open the source again")
+
+    def _write(self, data: bytes) -> None:
+        try:
+            self._port.write(data)
+        except (serial.SerialException, OSError) as exc:
+            raise self._disconnected(exc) from None
+
+    def _read_raw(self, wait: float) -> bytes:
+        try:
+            return self._reader.read(wait)
+        except (serial.SerialException, OSError) as exc:
+            raise self._disconnected(exc) from None
+
+    def _receive(self, wait: float) -> None:
+        """Feed what arrives within ``wait`` seconds to the parser, and handle its events."""
+        self._handle_events(time.monotonic())
+        data = self._read_raw(wait)
+        if data:
+            self._parser.receive_data(data)
+            self._handle_events(time.monotonic())
+
+    def _handle_events(self, received_at: float) -> None:
+        frames = []
+        try:
+            for event in self._parser.events():
+                if isinstance(event, Frames):
+                    frames.append(event)
+                else:
+                    self._on_event(event)
+        finally:  # frames before an error event are kept for the next read
+            if frames:
+                counts = np.concatenate([f.counts for f in frames])
+                times = np.full(len(counts), received_at)
+                self._blocks.append((counts, times, self._meta(frames)))
+                self._n_buffered += len(counts)
+
+    def _drain(self) -> None:
+        """Discard input until the line has been silent for a moment."""
+        deadline = time.monotonic() + _MAX_DRAIN
+        quiet_since = time.monotonic()
+        while time.monotonic() - quiet_since < _QUIET and time.monotonic() < deadline:
+            if self._read_raw(_QUIET):
+                quiet_since = time.monotonic()
+
+    def _wait_for(self, ready, what: str, on_attempt=None):
+        """Receive until ``ready()`` gives something; retry ``self.retries`` times, then time out."""
+        attempts = self.retries + 1
+        for attempt in range(attempts):
+            if on_attempt is not None:
+                on_attempt(attempt)
+            deadline = time.monotonic() + self.timeout
+            while True:
+                found = ready()
+                if found:
+                    return found
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    break
+                self._receive(left)
+            self._timeouts += 1
+        raise GloveTimeout(f"{what} from the {self._glove_name} on {self.url!r} within {self.timeout:g} s, "
+                           f"{attempts} attempt{'s' * (attempts > 1)}; check that it is powered, connected "
+                           f"and set to {self._baudrate} baud 8N1")
+
+    def _wait_for_frames(self) -> None:
+        before = self._parser.records_ok
+        what = "no frame arrived" if self._streaming else "no reply to G"
+        self._wait_for(lambda: self._parser.records_ok > before, what, self._request_frames)
+
+    def _take(self, n_frames: int, return_meta: bool):
+        if len(self._blocks) > 1:
+            parts = list(self._blocks)
+            merged = {key: np.concatenate([p[2][key] for p in parts]) for key in parts[0][2]}
+            self._blocks = deque([(np.concatenate([p[0] for p in parts]),
+                                   np.concatenate([p[1] for p in parts]), merged)])
+        if self._blocks:
+            counts, times, meta = self._blocks.popleft()
+        else:
+            counts, times, meta = np.empty((0, self.layout.n_sensors)), np.empty(0), None
+        if n_frames < len(counts):
+            self._blocks.append((counts[n_frames:], times[n_frames:],
+                                 {key: value[n_frames:] for key, value in meta.items()}))
+        self._n_buffered -= min(n_frames, len(counts))
+        index = pd.Index(times[:n_frames], name=TIME_INDEX)
+        X = pd.DataFrame(counts[:n_frames].astype(np.float64), index=index, columns=list(self.columns))
+        X.attrs.update(self._attrs())
+        if not return_meta:
+            return X
+        if meta is None:
+            meta = self._meta([Frames(np.empty((0, 0)), np.empty(0, np.int64),
+                                      np.empty(0, np.uint32), np.empty(0, np.uint8))])
+        return X, pd.DataFrame({key: value[:n_frames] for key, value in meta.items()}, index=index)
+
+    def _attrs(self) -> dict:
+        return {"glove": self.layout.model, "layout": self.layout.name,
+                "handedness": self.layout.handedness, "source": self.url}
+
+
+def _pick_layout(layout, n_sensors: int, handedness: str, candidates) -> GloveLayout:
+    if layout is None:
+        found = {lay.n_sensors: lay for lay in candidates}.get(n_sensors)
+        if found is None:
+            raise GloveCommandError(f"the glove reports {n_sensors} sensors; no built-in layout has that many "
+                                    f"({', '.join(str(lay.n_sensors) for lay in candidates)}); pass layout=")
+        return found.with_handedness(handedness)
+    chosen = get_layout(layout, handedness if isinstance(layout, str) else None)
+    if chosen.n_sensors != n_sensors:
+        raise ValueError(f"layout {chosen.name!r} has {chosen.n_sensors} sensors but the glove sends {n_sensors}")
+    return chosen
+
+
+class CyberGloveSource(_SerialSource):
+    """Read a CyberGlove I/II over any line pyserial opens, as DataFrames of counts.
+
+    Opening the source runs the handshake: stop any stream (^C), wait for the
+    line to go quiet, ask the sensor count (``?S``), the hand (``?R``) and the
+    info text (``?i``), set the timestamp and status options (``D``, ``U``),
+    the rate if asked (``T``), and start streaming (``S``) in stream mode.
+
+    Parameters
+    ----------
+    url : str
+        Anything ``serial.serial_for_url`` accepts: ``"/dev/ttyUSB0"``, a pty
+        path, ``"socket://host:port"``, ``"loop://"``.
+    layout : str or GloveLayout, optional
+        Override the layout picked from ``?S`` and ``?R``. A name takes the
+        glove's hand; a :class:`GloveLayout` is used as given. Its sensor
+        count must match the glove's.
+    mode : {"stream", "poll"}, default="stream"
+        Stream (``S`` records at the glove's rate) or poll (one ``G`` per frame).
+    rate_hz : float, optional
+        Set the sample rate with ``T``; default: leave the glove's rate.
+    timestamp, status : bool, default=False
+        Switch on the glove's timestamp field and status byte; they go to the
+        metadata frame (``read(..., return_meta=True)``).
+    timeout : float, default=1.0
+        Seconds to wait for a reply or a frame before retrying.
+    retries : int, default=2
+        Retries (command resent, stream restarted) before :class:`GloveTimeout`.
+    serial_options : dict, optional
+        Extra keyword arguments for ``serial_for_url``; the line settings
+        default to the protocol's (115200 baud, 8N1, no flow control).
+
+    Attributes
+    ----------
+    layout : GloveLayout
+        The glove's layout: its names are the columns of every frame.
+    n_sensors : int
+    info : str
+        The glove's ``?i`` text.
+    counters : SourceCounters
+        Frames received, bytes and records dropped, glove errors, timeouts.
+
+    Raises
+    ------
+    GloveTimeout
+        The glove did not answer the handshake.
+    GloveNotPluggedIn
+        The interface box answers ``eg``: no sensor glove plugged in.
+    GloveDisconnected
+        The port could not be opened, or vanished.
+    GloveCommandError
+        The glove refused a setting (e.g. a rate too fast for the line).
+
+    See Also
+    --------
+    DG5Source : The same for a 5DT Data Glove 16.
+    GloveEmulator : A glove on a pty, to test against.
+    stream_calibrated : Calibrated angles from a source.
+
+    Notes
+    -----
+    Frames are DataFrames whose columns are the layout's sensors and nothing
+    else, so ``pipeline.transform(chunk)`` works directly. The index is the
+    host's ``time.monotonic()`` when the read that completed the record
+    returned; records completed by one read share it. The sample index, the
+    glove timestamp and the status bits are in a second frame with the same
+    index (``return_meta=True``), never in the sensor columns.
+
+    The source is a context manager; closing it stops the stream and releases
+    the port, also after an error. Use one source per glove; two gloves are
+    two sources.
+
+    Examples
+    --------
+    >>> from glove_estimators.io import CyberGloveSource, GloveEmulator
+    >>> with GloveEmulator("cyberglove_18", time_scale=10) as glove, CyberGloveSource(glove.url) as source:
+    ...     X, meta = source.read(5, return_meta=True)
+    >>> X.shape, X.columns[0], X.index.name, list(meta.columns)
+    ((5, 18), 'thumb_rotation', 'host_time', ['sample_index'])
+    """
+
+    _baudrate = cyberglove.BAUDRATE
+    _glove_name = "CyberGlove"
+
+    def __init__(self, url: str, layout=None, *, mode: str = "stream", rate_hz: float | None = None,
+                 timestamp: bool = False, status: bool = False, timeout: float = 1.0, retries: int = 2,
+                 serial_options: dict | None = None):
+        if mode not in ("stream", "poll"):
+            raise ValueError(f"mode must be 'stream' or 'poll', got {mode!r}")
+        if rate_hz is not None:
+            cyberglove.period_words(rate_hz)  # refuse an impossible rate before opening the port
+        self.mode = mode
+        self.rate_hz = rate_hz
+        self.timestamp = bool(timestamp)
+        self.status = bool(status)
+        self._layout_override = layout
+        self._replies: deque = deque()
+        self._parser = cyberglove.CyberGloveParser(synced=True)
+        super().__init__(url, timeout=timeout, retries=retries, serial_options=serial_options)
+
+    def _handshake(self) -> None:
+        self._write(cyberglove.STOP_STREAMING)
+        self._drain()
+        self._port.reset_input_buffer()
+        self.n_sensors = self.query("S")
+        right_handed = self.query("R")
+        self.info = self.query("i")
+        self.layout = _pick_layout(self._layout_override, self.n_sensors, "right" if right_handed else "left",
+                                   (CYBERGLOVE_18, CYBERGLOVE_22))
+        self._parser.configure(n_sensors=self.n_sensors)
+        self._set("D", cyberglove.timestamp_command(self.timestamp), f"timestamp {'on' if self.timestamp else 'off'}")
+        self._parser.configure(timestamp=self.timestamp)
+        self._set("U", cyberglove.status_command(self.status), f"status byte {'on' if self.status else 'off'}")
+        self._parser.configure(status=self.status)
+        if self.rate_hz is not None:
+            self._set("T", cyberglove.period_command(self.rate_hz), f"a rate of {self.rate_hz:g} Hz")
+        if self.mode == "stream":
+            self._write(cyberglove.STREAM)
+            self._streaming = True
+
+    def query(self, letter: str):
+        """Ask the glove a ``?`` query and return its value (int for ``S``/``R``, else text)."""
+        self._check_open()
+        reply = self._command(cyberglove.query_command(letter), "?" + letter, f"?{letter}",
+                              lambda e: isinstance(e, cyberglove.QueryReply) and e.query == letter)
+        return reply.value
+
+    def _set(self, letter: str, command: bytes, meaning: str) -> None:
+        self._command(command, letter, f"{letter} ({meaning})", lambda e: e == cyberglove.CommandEcho(letter))
+
+    def _command(self, command: bytes, echo: str, description: str, matches):
+        """Send ``command`` until a reply ``matches``; its error reply (echoed ``echo``) raises."""
+        self._replies.clear()
+
+        def reply():
+            while self._replies:
+                event = self._replies.popleft()
+                if isinstance(event, cyberglove.GloveErrorReply) and event.command == echo:
+                    raise GloveCommandError(f"the CyberGlove on {self.url!r} refused {description}: "
+                                            f"error e{event.code} ({event.meaning})")
+                if matches(event):
+                    return event
+            return None
+
+        return self._wait_for(reply, f"no reply to {description}", lambda attempt: self._write(command))
+
+    def _request_frames(self, attempt: int) -> None:
+        if self._streaming:
+            if attempt:
+                self._write(cyberglove.STREAM)  # a glove that was reset has stopped streaming
+        else:
+            self._write(cyberglove.SAMPLE)
+
+    def _on_event(self, event) -> None:
+        if isinstance(event, cyberglove.GloveErrorReply) and event.code == "g":
+            raise GloveNotPluggedIn(f"the CyberGlove interface on {self.url!r} reports no glove plugged in "
+                                    f"(error eg): plug the sensor glove into the box")
+        self._replies.append(event)  # replies and other errors go to the command waiting for them
+
+    def _meta(self, frames: list[Frames]) -> dict:
+        meta = super()._meta(frames)
+        if self.timestamp:
+            meta["glove_timestamp"] = np.concatenate([f.timestamp for f in frames])
+        if self.status:
+            status = np.concatenate([f.status for f in frames])
+            for name, bit in (("plugged_in", cyberglove.STATUS_PLUGGED_IN),
+                              ("wrist_switch", cyberglove.STATUS_WRIST_SWITCH), ("light", cyberglove.STATUS_LIGHT)):
+                meta[name] = (status & bit) != 0
+        return meta
+
+    def _attrs(self) -> dict:
+        return {**super()._attrs(), "mode": self.mode, "rate_hz": self.rate_hz}
+
+
+class DG5Source(_SerialSource):
+    """Read a 5DT Data Glove 16 over any line pyserial opens, as DataFrames of counts.
+
+    The glove streams without being asked (19200 baud, 8N1). Opening the
+    source waits for the first info packet, which gives the hand; frames that
+    arrive meanwhile are kept.
+
+    Parameters
+    ----------
+    url : str
+        As for :class:`CyberGloveSource`.
+    layout : str or GloveLayout, optional
+        Default ``"5dt_16"`` with the hand from the info packet (right if no
+        info packet arrives within ``timeout`` while frames do).
+    timeout : float, default=1.0
+        Seconds without a packet before :class:`GloveTimeout` (after the retries).
+    retries : int, default=2
+        Further waits before giving up.
+    serial_options : dict, optional
+        Extra keyword arguments for ``serial_for_url``.
+
+    Attributes
+    ----------
+    layout : GloveLayout
+    info : Info or None
+        The last info packet.
+    counters : SourceCounters
+
+    See Also
+    --------
+    CyberGloveSource : Reading, metadata and errors work the same way.
+
+    Examples
+    --------
+    >>> from glove_estimators.io import DG5Source, GloveEmulator
+    >>> with GloveEmulator("5dt_16", time_scale=10) as glove, DG5Source(glove.url) as source:
+    ...     X = source.read(3)
+    >>> X.shape, source.layout.handedness
+    ((3, 16), 'right')
+    """
+
+    _baudrate = dg5.BAUDRATE
+    _glove_name = "5DT Data Glove"
+
+    def __init__(self, url: str, layout=None, *, timeout: float = 1.0, retries: int = 2,
+                 serial_options: dict | None = None):
+        self._layout_override = layout
+        self.info = None
+        self._parser = dg5.DG5Parser()
+        super().__init__(url, timeout=timeout, retries=retries, serial_options=serial_options)
+
+    def _handshake(self) -> None:
+        self._port.reset_input_buffer()
+        self._parser.discard_pending()  # the line is joined mid-stream
+        self._wait_for(lambda: self._n_buffered or self.info, "no packet arrived")
+        deadline = time.monotonic() + self.timeout
+        while self.info is None and time.monotonic() < deadline:
+            self._receive(deadline - time.monotonic())
+        handedness = self.info.handedness if self.info else "right"
+        self.layout = _pick_layout(self._layout_override, dg5.N_VALUES, handedness, (DG5_16,))
+        self._streaming = False  # nothing to stop: the glove streams on its own
+
+    def _on_event(self, event) -> None:
+        if isinstance(event, dg5.Info):
+            self.info = event
