@@ -1,0 +1,27 @@
+"""Serial I/O: glove protocol parsers, a glove emulator, serial sources, live calibration."""
+
+from ._emulator import (
+    FaultConfig, FaultEvent, GloveEmulator, apply_framing_fault, frame_numbers, numbered_frames,
+)
+from ._live import LiveCalibrator, MotionStep, record_session, stream_calibrated
+from ._source import (
+    CyberGloveSource, DG5Source, GloveCommandError, GloveDisconnected, GloveError, GloveNotPluggedIn,
+    GloveTimeout, SourceCounters,
+)
+from .protocols import (
+    CommandEcho, CyberGloveParser, DG5Parser, Frames, GloveErrorReply, Info, ParserCounters,
+    QueryReply, StreamExtras, encode_echo, encode_error, encode_info, encode_packets,
+    encode_query_reply, encode_records, parse_cyberglove_stream, parse_dg5_stream,
+)
+
+__all__ = [
+    "LiveCalibrator", "MotionStep", "record_session", "stream_calibrated",
+    "CyberGloveSource", "DG5Source", "GloveCommandError", "GloveDisconnected", "GloveError",
+    "GloveNotPluggedIn", "GloveTimeout", "SourceCounters",
+    "FaultConfig", "FaultEvent", "GloveEmulator", "apply_framing_fault", "frame_numbers",
+    "numbered_frames",
+    "CommandEcho", "CyberGloveParser", "DG5Parser", "Frames", "GloveErrorReply", "Info",
+    "ParserCounters", "QueryReply", "StreamExtras", "encode_echo", "encode_error", "encode_info",
+    "encode_packets", "encode_query_reply", "encode_records", "parse_cyberglove_stream",
+    "parse_dg5_stream",
+]

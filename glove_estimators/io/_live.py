@@ -1,0 +1,255 @@
+"""Live calibration: a source through a fitted pipeline, a low-latency frame path, session recording."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Iterable, Iterator, Mapping
+
+import numpy as np
+import pandas as pd
+from sklearn.pipeline import Pipeline
+from sklearn.utils.validation import check_is_fitted
+
+from ..hand._layouts import PAIRS
+from ..recordings._labels import FINGER_MOTIONS, MOTIONS, PAIR_MOTIONS, check_labels
+
+
+def _pipeline_steps(estimator) -> list:
+    """The transformers ``Pipeline.transform`` would run, in order."""
+    if isinstance(estimator, Pipeline):
+        return [step for _, step in estimator.steps if step is not None and step != "passthrough"]
+    return [estimator]
+
+
+def _array_transform(step) -> Callable[[np.ndarray], np.ndarray]:
+    """The step's ``_transform_array``, or its ``transform`` wrapped to take and give arrays."""
+    fast = getattr(step, "_transform_array", None)
+    if fast is not None:
+        return fast
+    # A step fitted on named columns is given them back, as the pipeline does,
+    # so that it neither warns nor reads the columns in another order.
+    names = getattr(step, "feature_names_in_", None)
+
+    def transform(X: np.ndarray) -> np.ndarray:
+        out = step.transform(X if names is None else pd.DataFrame(X, columns=names))
+        return out.to_numpy() if isinstance(out, pd.DataFrame) else np.asarray(out)
+
+    return transform
+
+
+class LiveCalibrator:
+    """A fitted pipeline's single-frame fast path: numpy in, numpy out.
+
+    ``Pipeline.transform`` on a one-row DataFrame spends most of its time
+    building and validating the frame. Here each step runs its private
+    ``_transform_array`` (2-D float64 in the fitted column order, no
+    validation; every calibrator of this library has one) directly; a step
+    without it runs its ``transform``. The numbers are the pipeline's own.
+
+    Parameters
+    ----------
+    pipeline : Pipeline or transformer
+        Fitted; its input columns are the glove's sensors.
+
+    Attributes
+    ----------
+    feature_names_in_ : ndarray of str or None
+        The column order a frame must follow (the pipeline's input columns).
+    feature_names_out_ : ndarray of str
+        The names of the output columns.
+    n_features_in_ : int
+
+    See Also
+    --------
+    stream_calibrated : The same pipeline applied to each chunk of a source.
+
+    Examples
+    --------
+    >>> import numpy as np, pandas as pd
+    >>> from sklearn.pipeline import make_pipeline
+    >>> from sklearn.preprocessing import StandardScaler
+    >>> X = pd.DataFrame(np.random.default_rng(0).integers(1, 255, (50, 3)).astype(float), columns=list("abc"))
+    >>> pipeline = make_pipeline(StandardScaler()).fit(X)
+    >>> live = LiveCalibrator(pipeline)
+    >>> angles = live.transform_frame(X.iloc[0].to_numpy())
+    >>> bool(np.array_equal(angles, pipeline.transform(X.iloc[:1])[0]))
+    True
+    """
+
+    def __init__(self, pipeline):
+        check_is_fitted(pipeline)
+        self.pipeline = pipeline
+        self._transforms = [_array_transform(step) for step in _pipeline_steps(pipeline)]
+        self.feature_names_in_ = getattr(pipeline, "feature_names_in_", None)
+        self.n_features_in_ = int(pipeline.n_features_in_)
+        try:
+            self.feature_names_out_ = np.asarray(pipeline.get_feature_names_out())
+        except (AttributeError, ValueError):
+            self.feature_names_out_ = (np.asarray(self.feature_names_in_) if self.feature_names_in_ is not None
+                                       else np.array([f"x{i}" for i in range(self.n_features_in_)]))
+
+    def transform_frame(self, counts) -> np.ndarray:
+        """Calibrate one frame: counts of shape (n_features,) to angles of shape (n_outputs,)."""
+        return self.transform_frames(np.reshape(counts, (1, -1)))[0]
+
+    def transform_frames(self, counts) -> np.ndarray:
+        """Calibrate frames: counts of shape (n_frames, n_features) to an angle array."""
+        X = np.asarray(counts, dtype=np.float64)
+        if X.ndim != 2 or X.shape[1] != self.n_features_in_:
+            raise ValueError(f"expected frames of {self.n_features_in_} counts in the order "
+                             f"{list(self.feature_names_in_) if self.feature_names_in_ is not None else 'fitted'}, "
+                             f"got shape {X.shape}")
+        for transform in self._transforms:
+            X = transform(X)
+        return X
+
+
+def stream_calibrated(source, pipeline, chunk_size: int | None = None) -> Iterator[pd.DataFrame]:
+    """Yield the calibrated angles of each chunk a source reads.
+
+    Parameters
+    ----------
+    source : CyberGloveSource or DG5Source
+        An open source.
+    pipeline : Pipeline or transformer
+        Fitted on the source's columns.
+    chunk_size : int, optional
+        Frames per chunk; None yields each batch as soon as it arrives.
+
+    Yields
+    ------
+    DataFrame
+        The pipeline's output columns (degrees, for our calibrators), with the
+        chunk's ``host_time`` index.
+
+    Examples
+    --------
+    >>> import numpy as np, pandas as pd
+    >>> from sklearn.preprocessing import FunctionTransformer
+    >>> from glove_estimators.io import CyberGloveSource, GloveEmulator, stream_calibrated
+    >>> with GloveEmulator("cyberglove_18", time_scale=10) as glove, CyberGloveSource(glove.url) as source:
+    ...     halve = FunctionTransformer(lambda X: X / 2, feature_names_out="one-to-one").fit(source.read(1))
+    ...     chunk = next(stream_calibrated(source, halve, chunk_size=4))
+    >>> chunk.shape, chunk.index.name
+    ((4, 18), 'host_time')
+    """
+    names_out = None
+    for chunk in source.iter_chunks(chunk_size):
+        out = pipeline.transform(chunk)
+        if not isinstance(out, pd.DataFrame):
+            if names_out is None:
+                names_out = list(LiveCalibrator(pipeline).feature_names_out_)
+            out = pd.DataFrame(out, index=chunk.index, columns=names_out)
+        yield out
+
+
+@dataclass(frozen=True)
+class MotionStep:
+    """One motion of a calibration session: what the user performs, and for how many frames.
+
+    Parameters
+    ----------
+    motion : str
+        A motion of the label contract (``"flat"``, ``"fist"``, ``"zero_left"``, ...).
+    n_frames : int
+        Frames to record.
+    pair : str, default=""
+        The finger pair, required for the ``zero_*`` and ``wedge_*`` motions.
+    finger : str, default=""
+        The finger, required for ``hold_still`` and ``contact``.
+    repetition : int, default=0
+    angles : mapping of str to float, optional
+        Nominal joint angles in degrees by sensor name (e.g. the pair's
+        abduction 0 during ``zero_*``); the other sensors get NaN.
+
+    Examples
+    --------
+    >>> MotionStep("zero_both", 200, pair="index_middle", angles={"middle_index_abduction": 0.0}).pair
+    'index_middle'
+    """
+
+    motion: str
+    n_frames: int
+    pair: str = ""
+    finger: str = ""
+    repetition: int = 0
+    angles: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.motion not in MOTIONS:
+            raise ValueError(f"unknown motion {self.motion!r}; expected one of {', '.join(MOTIONS)}")
+        if self.motion in PAIR_MOTIONS and self.pair not in PAIRS:
+            raise ValueError(f"motion {self.motion!r} needs pair= one of {', '.join(PAIRS)}, got {self.pair!r}")
+        if self.motion in FINGER_MOTIONS and not self.finger:
+            raise ValueError(f"motion {self.motion!r} needs finger= (index, middle, ring or pinky)")
+        if int(self.n_frames) != self.n_frames or self.n_frames < 1:
+            raise ValueError(f"n_frames must be a positive whole number, got {self.n_frames!r}")
+
+    def labels(self, index, sensors) -> pd.DataFrame:
+        """The label rows of this step for ``index``, with a nominal-angle column per sensor."""
+        unknown = set(self.angles) - set(sensors)
+        if unknown:
+            raise ValueError(f"nominal angles given for {', '.join(sorted(unknown))}, which the glove "
+                             f"does not have; its sensors are {', '.join(sensors)}")
+        n_rows = len(index)
+        labels = {"motion": [self.motion] * n_rows, "pair": [self.pair] * n_rows,
+                  "finger": [self.finger] * n_rows, "repetition": np.full(n_rows, int(self.repetition))}
+        labels.update({name: np.full(n_rows, float(self.angles.get(name, np.nan))) for name in sensors})
+        return pd.DataFrame(labels, index=index)
+
+
+def record_session(source, steps: Iterable[MotionStep], on_step: Callable[[MotionStep], None] | None = None,
+                   flush: bool = True) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Record a labelled calibration session from a source.
+
+    For each step, ``on_step(step)`` runs first: it tells the user which
+    motion to perform (or, with an emulator, switches its frames), and
+    returns when the motion starts. The frames received before that are
+    flushed, then ``step.n_frames`` frames are recorded and labelled.
+
+    Parameters
+    ----------
+    source : CyberGloveSource or DG5Source
+    steps : iterable of MotionStep
+    on_step : callable, optional
+        Called with each step before it is recorded.
+    flush : bool, default=True
+        Forget the frames that arrived before each step started.
+
+    Returns
+    -------
+    X : DataFrame
+        Raw counts in the sensor columns, ``host_time`` index.
+    y : DataFrame
+        Same index: ``motion``, ``pair``, ``finger``, ``repetition`` and the
+        nominal angle (degrees, NaN where unknown) of every sensor; it passes
+        :func:`~glove_estimators.check_labels`, so ``fit(X, y)`` takes it.
+
+    Examples
+    --------
+    >>> from glove_estimators.io import CyberGloveSource, GloveEmulator, MotionStep, record_session
+    >>> steps = [MotionStep("flat", 5), MotionStep("fist", 5)]
+    >>> with GloveEmulator("cyberglove_22", time_scale=10) as glove, CyberGloveSource(glove.url) as source:
+    ...     X, y = record_session(source, steps)
+    >>> X.shape, y["motion"].tolist()[4:6]
+    ((10, 22), ['flat', 'fist'])
+    """
+    steps = list(steps)
+    if not steps:
+        raise ValueError("record_session needs at least one MotionStep")
+    sensors = list(source.columns)
+    for step in steps:  # refuse a bad plan before the user performs it
+        step.labels(pd.RangeIndex(0), sensors)
+    recorded, labels = [], []
+    for step in steps:
+        if on_step is not None:
+            on_step(step)
+        if flush:
+            source.flush()
+        X = source.read(step.n_frames)
+        recorded.append(X)
+        labels.append(step.labels(X.index, sensors))
+    X = pd.concat(recorded)
+    X.attrs = dict(recorded[0].attrs)
+    y = pd.concat(labels)
+    return X, check_labels(y, len(X))
