@@ -45,10 +45,13 @@ def test_memory_above_the_input_stays_within_twice_the_output(fitted):
     output_bytes = big.shape[0] * big.shape[1] * 8
     tracemalloc.start()
     try:
-        transform_in_chunks(pipes["isosurface"], big)
+        transform_in_chunks(pipes["isosurface"], big, chunk_rows=8192)
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
+    chunk_bytes = 8192 * big.shape[1] * 8
+    # The output, plus a few chunk-sized temporaries (each step's output and the look-up's scratch).
+    assert peak <= output_bytes + 6 * chunk_bytes
     assert peak <= 2 * output_bytes
 
 
