@@ -9,10 +9,15 @@ from sklearn.base import _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
-from ..maths import OUT_OF_DOMAIN_MODES, count_outside, fit_zero_abduction_surface, lut_lookup
+from ..maths import (
+    OUT_OF_DOMAIN_MODES, bilinear_coefficients, count_outside, fit_zero_abduction_surface, lut_lookup,
+    lut_lookup_point,
+)
 from ..recordings._labels import ZERO_MOTIONS, nominal_angles, select
 from ._base import BaseCalibrator, CalibrationError, reading_resolution
 
+#: Up to this many rows, transform evaluates S0 point by point in Python floats (see _transform_rows).
+_PER_POINT_UP_TO_ROWS = 4
 #: A moving finger's flex readings must span at least this many reading steps (counts).
 MIN_TRAJECTORY_SPAN_IN_STEPS = 10
 
@@ -90,6 +95,10 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         The gain of Eq. 2 per sensor, degrees per count.
     luts_ : ndarray of shape (n_sensors, lut_resolution, lut_resolution)
         S0 tabulated on the LUT.
+    lut_coefficients_ : ndarray of shape (n_sensors, 4, (lut_resolution - 1) ** 2)
+        The LUTs' bilinear patch coefficients
+        (:func:`~glove_estimators.maths.bilinear_coefficients`), computed
+        once so that transform does not redo them on every call.
     domains_ : ndarray of shape (n_sensors, 4)
         Each LUT's rectangle ``(lo_left, hi_left, lo_right, hi_right)``.
     surfaces_ : dict
@@ -186,6 +195,8 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         self.luts_ = np.array(luts, dtype=np.float64)
         self.domains_ = np.array(domains, dtype=np.float64)
         self.gains_ = np.array(gains, dtype=np.float64)
+        self.lut_coefficients_ = np.array([bilinear_coefficients(lut) for lut in self.luts_]).reshape(
+            len(owned), 4, -1)
         return self
 
     def _column_name(self, position):
@@ -257,13 +268,27 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
 
     def _transform_array(self, X):
         out = X.copy(order="K")  # keeps a DataFrame's column-major layout: one memcpy
+        if X.shape[0] <= _PER_POINT_UP_TO_ROWS:
+            self._transform_rows(X, out)
+            return out
         for k, position in enumerate(self.columns_):
             left, right = self.neighbour_columns_[k]
-            s0 = lut_lookup(self.luts_[k], self.domains_[k], X[:, left], X[:, right], self.out_of_domain)
+            s0 = lut_lookup(self.luts_[k], self.domains_[k], X[:, left], X[:, right], self.out_of_domain,
+                            coefficients=self.lut_coefficients_[k])
             s0 -= X[:, position]
             s0 *= self.gains_[k]
             out[:, position] = s0
         return out
+
+    def _transform_rows(self, X, out):
+        """A few frames (a live stream) in Python floats: the same numbers, without numpy's per-call cost."""
+        shape = self.luts_.shape[1:]
+        for row, values in enumerate(X.tolist()):
+            for k, position in enumerate(self.columns_):
+                left, right = self.neighbour_columns_[k]
+                s0 = lut_lookup_point(self.lut_coefficients_[k], shape, self.domains_[k], values[left],
+                                      values[right], self.out_of_domain)
+                out[row, position] = (s0 - values[position]) * self.gains_[k]
 
     def count_out_of_domain(self, X) -> dict[str, int]:
         """How many samples of ``X`` fall outside each sensor's LUT domain.

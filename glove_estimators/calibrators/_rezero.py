@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 from sklearn.utils.validation import check_is_fitted
 
-from ..maths import lut_lookup
+from ..maths import bilinear_coefficients, lut_lookup
 from ._isosurface import IsosurfaceAbductionCalibrator
 from ._linear import _LinearCalibrator
 
@@ -100,6 +100,7 @@ def _rezero_isosurface(step, medians, flat_angles):
         target = flat_angles.get(sensor, 0.0) / step.gains_[k]
         error = (s0 - medians[position]) - target
         step.luts_[k] -= error
+        step.lut_coefficients_[k] = bilinear_coefficients(step.luts_[k])
         surface["plane_origin"] = np.asarray(surface["plane_origin"], dtype=float) + flex_drift
         surface["domain"], surface["lut"] = step.domains_[k].copy(), step.luts_[k].copy()
         rows.append((sensor, type(step).__name__, -error, error * step.gains_[k]))

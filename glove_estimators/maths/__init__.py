@@ -12,14 +12,14 @@ from ._isosurface import (
     project_to_plane, sample_arc_length, sample_zero_abduction_curves,
 )
 from ._lut import (
-    OUT_OF_DOMAIN_MODES, count_outside, fit_zero_abduction_surface, lut_grid, lut_lookup,
-    tabulate_surface,
+    OUT_OF_DOMAIN_MODES, bilinear_coefficients, count_outside, fit_zero_abduction_surface, lut_grid,
+    lut_lookup, lut_lookup_point, tabulate_surface,
 )
 
 __all__ = [
     "CurveSamples", "DegenerateTripletWarning", "ParabolaSpine", "PlaneFit", "curve_exit_x",
     "fit_parabola_spine", "fit_plane_projection", "fit_shared_cubics", "plane_to_points",
     "project_to_plane", "sample_arc_length", "sample_zero_abduction_curves",
-    "OUT_OF_DOMAIN_MODES", "count_outside", "fit_zero_abduction_surface", "lut_grid", "lut_lookup",
+    "OUT_OF_DOMAIN_MODES", "bilinear_coefficients", "lut_lookup_point", "count_outside", "fit_zero_abduction_surface", "lut_grid", "lut_lookup",
     "tabulate_surface",
 ]

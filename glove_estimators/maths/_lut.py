@@ -15,6 +15,8 @@ an estimator can be persisted with skops.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.interpolate import LinearNDInterpolator
 from scipy.spatial import Delaunay, QhullError
@@ -150,7 +152,21 @@ def tabulate_surface(points, domain, resolution):
     return lut.reshape(len(left_nodes), len(right_nodes)), domain
 
 
-def lut_lookup(lut, domain, s_left, s_right, out_of_domain="clamp"):
+def bilinear_coefficients(lut) -> np.ndarray:
+    """Per-cell coefficients of the bilinear patches of a LUT, rows ``(twist, along_right, along_left, corner)``.
+
+    In cell ``c`` with in-cell coordinates ``t, u`` in [0, 1],
+    ``S0 = corner + t * along_left + u * (along_right + t * twist)``: one
+    gather per coefficient instead of four corner gathers and their
+    differences. The table is tiny next to a recording.
+    """
+    lut = np.asarray(lut, dtype=np.float64)
+    corner = lut[:-1, :-1]
+    return np.stack([(lut[1:, 1:] - lut[1:, :-1] - lut[:-1, 1:] + corner).ravel(),
+                     (lut[:-1, 1:] - corner).ravel(), (lut[1:, :-1] - corner).ravel(), corner.ravel()])
+
+
+def lut_lookup(lut, domain, s_left, s_right, out_of_domain="clamp", coefficients=None):
     """Bilinear look-up of S0 in a LUT, vectorised for whole recordings.
 
     This is the S0(s_left, s_right) of Eq. 2, theta = gain * (S0 - s_abd),
@@ -169,6 +185,9 @@ def lut_lookup(lut, domain, s_left, s_right, out_of_domain="clamp"):
         Readings outside the domain: ``"clamp"`` looks up the nearest point of
         the domain, ``"extrapolate"`` extends the edge cell's bilinear patch,
         ``"nan"`` returns NaN. NaN readings give NaN in every mode.
+    coefficients : ndarray of shape (4, (R_left - 1) * (R_right - 1)), optional
+        :func:`bilinear_coefficients` of ``lut``, when the caller keeps them
+        (an estimator computes them once at fit time).
 
     Returns
     -------
@@ -196,14 +215,9 @@ def lut_lookup(lut, domain, s_left, s_right, out_of_domain="clamp"):
     shape = s_left.shape
     s_left, s_right = s_left.ravel(), s_right.ravel()
 
-    # Per-cell bilinear coefficients, S0 = c00 + t c10 + u (c01 + t c11) with t, u the
-    # in-cell coordinates: one gather per coefficient instead of four corner gathers
-    # plus their differences. The tables are tiny next to a recording.
-    corner = lut[:-1, :-1]
-    along_left = (lut[1:, :-1] - corner).ravel()
-    along_right = (lut[:-1, 1:] - corner).ravel()
-    twist = (lut[1:, 1:] - lut[1:, :-1] - lut[:-1, 1:] + corner).ravel()
-    corner = corner.ravel()
+    if coefficients is None:
+        coefficients = bilinear_coefficients(lut)
+    twist, along_right, along_left, corner = coefficients
     left_scale = (n_left - 1) / (hi_left - lo_left)
     right_scale = (n_right - 1) / (hi_right - lo_right)
     clamp = out_of_domain != "extrapolate"
@@ -254,6 +268,50 @@ def lut_lookup(lut, domain, s_left, s_right, out_of_domain="clamp"):
             if out_of_domain == "nan":
                 out[outside] = np.nan
     return result.reshape(shape)
+
+
+def lut_lookup_point(coefficients, shape, domain, s_left: float, s_right: float, out_of_domain="clamp") -> float:
+    """:func:`lut_lookup` of one reading pair in plain Python floats, for one glove frame at a time.
+
+    A numpy call costs about a microsecond whatever its size, so one frame is
+    faster in Python arithmetic. The operations and their order are those of
+    :func:`lut_lookup`, so the result is the same float, bit for bit.
+
+    Parameters
+    ----------
+    coefficients : ndarray
+        :func:`bilinear_coefficients` of the LUT.
+    shape : (int, int)
+        The LUT's shape.
+    domain : sequence of 4 floats
+    s_left, s_right : float
+    out_of_domain : {"clamp", "extrapolate", "nan"}
+
+    Examples
+    --------
+    >>> lut = np.array([[0.0, 1.0], [2.0, 3.0]])
+    >>> lut_lookup_point(bilinear_coefficients(lut), lut.shape, [0, 1, 0, 1], 0.25, 0.5)
+    1.0
+    """
+    lo_left, hi_left, lo_right, hi_right = (float(v) for v in domain)
+    n_left, n_right = shape
+    s_left, s_right = float(s_left), float(s_right)
+    if s_left != s_left or s_right != s_right:
+        return math.nan
+    if out_of_domain == "nan" and not (lo_left <= s_left <= hi_left and lo_right <= s_right <= hi_right):
+        return math.nan
+    t = (s_left - lo_left) * ((n_left - 1) / (hi_left - lo_left))
+    u = (s_right - lo_right) * ((n_right - 1) / (hi_right - lo_right))
+    if out_of_domain != "extrapolate":
+        t = min(max(t, 0.0), n_left - 1.0)
+        u = min(max(u, 0.0), n_right - 1.0)
+    cell_left = min(max(math.floor(t), 0), n_left - 2)
+    cell_right = min(max(math.floor(u), 0), n_right - 2)
+    t -= cell_left
+    u -= cell_right
+    cell = cell_left * (n_right - 1) + cell_right
+    twist, along_right, along_left, corner = (float(row[cell]) for row in coefficients)
+    return ((twist * t + along_right) * u + along_left * t) + corner
 
 
 def count_outside(domain, s_left, s_right):
