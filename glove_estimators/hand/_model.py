@@ -109,8 +109,10 @@ class HandModel:
     Each finger has a proximal link with flexion and abduction, and middle and
     distal links with flexion only. The middle finger has no abduction: the
     CyberGlove measures only relative spreads, so the index, ring and pinky
-    abduct relative to it. The thumb has rotation, abduction, two flexions and
-    a non-measured twist about its metacarpal.
+    abduct relative to it. The thumb has abduction (yaw in the palm plane),
+    rotation (tipping the metacarpal out of the palm plane towards the palm,
+    which opposes the thumb), two flexions across the palm and a non-measured
+    twist about its metacarpal.
 
     Parameters
     ----------
@@ -151,8 +153,8 @@ class HandModel:
         for name, (low, high) in self.limits.items():
             if name not in DEFAULT_LIMITS:
                 raise ValueError(f"unknown joint angle {name!r} in limits; known: {', '.join(DEFAULT_LIMITS)}")
-            if not low < high:
-                raise ValueError(f"limit of {name!r} must have low < high, got ({low}, {high})")
+            if not (np.isfinite(low) and np.isfinite(high) and low < high):
+                raise ValueError(f"limit of {name!r} must be finite with low < high, got ({low}, {high})")
 
     def limit(self, name: str) -> tuple[float, float]:
         """Static constraint ``(low, high)`` of an angle in degrees, user overrides first."""
@@ -215,18 +217,18 @@ class HandModel:
         return HandPose(joints)
 
     def _thumb_chain(self, angle):
-        rotation = angle("thumb_rotation")
         base, yaw0 = self._base("thumb")
         yaw = yaw0 + angle("thumb_abduction")
+        rotation = angle("thumb_rotation")
         twist = self.thumb_twist_per_rotation * rotation
         flex = np.cumsum(np.stack([np.zeros_like(yaw), angle("thumb_mpj"), angle("thumb_ij")], axis=1), axis=1)
-        # Thumb frame: roll about the palm x axis (rotation), yaw in the palm
-        # plane (abduction), then twist about the metacarpal; the thumb flexes
-        # about its local z axis towards the ulnar side, which the roll turns palmwards.
+        # Thumb frame: twist about the metacarpal, rotation tipping the metacarpal out of the palm plane
+        # towards the palm (opposition), then abduction as yaw in the palm plane. The links flex about
+        # the local z axis, across the palm towards the fingers.
         local = np.stack([np.cos(flex), -np.sin(flex), np.zeros_like(flex)], axis=-1)  # (n, 3, 3)
         local = _rotate_x(local, twist[:, None])
+        local = _rotate_y(local, rotation[:, None])
         local = _rotate_z(local, yaw[:, None])
-        local = _rotate_x(local, rotation[:, None])
         lengths = self._links("thumb")
         steps = local * lengths[None, :, None]
         return base + np.concatenate([np.zeros((len(yaw), 1, 3)), np.cumsum(steps, axis=1)], axis=1)
@@ -235,6 +237,12 @@ class HandModel:
 def _rotate_x(v, a):
     c, s = np.cos(a), np.sin(a)
     return np.stack([v[..., 0], c * v[..., 1] - s * v[..., 2], s * v[..., 1] + c * v[..., 2]], axis=-1)
+
+
+def _rotate_y(v, a):
+    """Rotation about y that turns +x towards -z (palmwards) for a > 0."""
+    c, s = np.cos(a), np.sin(a)
+    return np.stack([c * v[..., 0] + s * v[..., 2], v[..., 1], -s * v[..., 0] + c * v[..., 2]], axis=-1)
 
 
 def _rotate_z(v, a):

@@ -442,6 +442,7 @@ class _Recorder:
             n = self.n(self.timing.contact)
             angles = self.rest(n, rng)
             pose = self._contact_pose(finger, rng)
+            pose[f"{finger}_dij"] = DIJ_PER_PIJ * pose[f"{finger}_pij"]  # as the contact solver assumed
             for a, v in pose.items():
                 angles[a] = angles[a] + v
         elif motion == "free":
@@ -486,9 +487,12 @@ class _Recorder:
     def _clip_to_limits(angles):
         for a in ANGLES:
             lim = DEFAULT_LIMITS[a]
-            # Abductions may cross zero a little (adduction); flexions stop at the hard limits.
-            low = lim.low - (3.0 if a in _PAIR_SENSOR.values() else 0.0)
-            angles[a] = np.clip(angles[a], low, lim.high + 5.0)
+            if a in _PAIR_SENSOR.values():
+                # Abductions may cross zero a little (adduction); a wedge may force a pair wider than
+                # its static limit, which is a protocol default, not anatomy.
+                angles[a] = np.maximum(angles[a], lim.low - 3.0)
+            else:
+                angles[a] = np.clip(angles[a], lim.low, lim.high + 5.0)
 
     def finish(self):
         sim = self.sim

@@ -231,11 +231,16 @@ def test_thumb_flexion_turns_towards_the_ulnar_side_and_rotation_turns_it_palmwa
     tip = add(j2, 20.0, (s, -c, 0.0))
     pose = round_hand().forward_kinematics({"thumb_mpj": 90.0})
     np.testing.assert_allclose(pose.joints[0, 0], [base, j1, j2, tip], atol=ATOL)
-    # A 90-degree rotation about the palm x axis turns +y into +z and -y into -z (palmwards).
+    # A 90-degree rotation tips the metacarpal straight down into the palm (-z); the flexion
+    # still turns the distal links across the palm, towards -y.
     rolled = round_hand().forward_kinematics({"thumb_mpj": 90.0, "thumb_rotation": 90.0})
-    k1 = add(base, 40.0, (c, 0.0, s))
-    k2 = add(k1, 30.0, (s, 0.0, -c))
-    np.testing.assert_allclose(rolled.joints[0, 0], [base, k1, k2, add(k2, 20.0, (s, 0.0, -c))], atol=ATOL)
+    k1 = add(base, 40.0, (0.0, 0.0, -1.0))
+    k2 = add(k1, 30.0, (s, -c, 0.0))
+    np.testing.assert_allclose(rolled.joints[0, 0], [base, k1, k2, add(k2, 20.0, (s, -c, 0.0))], atol=ATOL)
+    # 45 degrees of rotation alone: the metacarpal leaves the palm plane at 45 degrees, palmwards.
+    half = round_hand().forward_kinematics({"thumb_rotation": 45.0})
+    r = math.sqrt(0.5)
+    np.testing.assert_allclose(half.joints[0, 0, 1], add(base, 40.0, (r * c, r * s, -r)), atol=ATOL)
 
 
 # -- mirroring and distances ---------------------------------------------------
