@@ -474,12 +474,16 @@ class GloveEmulator:
     it sends a record it asks the kernel how many bytes the reader has left
     unread; if the record would not fit in ``receive_buffer``, the whole
     record is lost (its wire time still passes) and logged as an
-    ``"overrun"`` fault. A real UART loses single bytes, so on a real line an
-    overrun can also cut the records on either side of the lost run, and if
-    the run is a whole number of records long, splice two records into one
-    well-formed record. The emulator resumes at record boundaries so that its
-    logs say exactly which records were lost. Over ``socket://`` there is no
-    overrun (see the transport's note).
+    ``"overrun"`` fault. Whole records lost leave the framing intact, so a
+    reader sees them only in the glove's timestamp
+    (``CyberGloveSource(..., timestamp=True)`` counts them as
+    ``samples_missed``). A real UART loses single bytes: an overrun also
+    cuts the records at either end of the lost run (the parser drops and
+    counts those), and if the run is a whole number of records long it can
+    splice two records into one well-formed record that no length framing
+    can catch. The emulator drops whole records so that its log says exactly
+    which records were lost. Over ``socket://`` there is no overrun (see the
+    transport's note).
 
     Controls such as :meth:`stall` take wall-clock seconds, like the
     reader's timeouts.

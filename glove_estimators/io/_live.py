@@ -79,9 +79,13 @@ class LiveCalibrator:
     def __init__(self, pipeline):
         check_is_fitted(pipeline)
         self.pipeline = pipeline
-        self._transforms = [_array_transform(step) for step in _pipeline_steps(pipeline)]
-        self.feature_names_in_ = getattr(pipeline, "feature_names_in_", None)
-        self.n_features_in_ = int(pipeline.n_features_in_)
+        steps = _pipeline_steps(pipeline)
+        if not steps:
+            raise ValueError("the pipeline has no step to run: every step is 'passthrough' or None")
+        self._transforms = [_array_transform(step) for step in steps]
+        # The first step that runs, not the first listed one (which may be "passthrough").
+        self.feature_names_in_ = getattr(steps[0], "feature_names_in_", None)
+        self.n_features_in_ = int(steps[0].n_features_in_)
         try:
             self.feature_names_out_ = np.asarray(pipeline.get_feature_names_out())
         except (AttributeError, ValueError):

@@ -69,6 +69,11 @@ class SourceCounters:
         Error replies from the glove.
     timeouts : int
         Waits that ran out (each followed by a retry, or by :class:`GloveTimeout`).
+    samples_missed : int
+        Samples the glove took that never arrived, counted from the gaps in
+        its timestamp (CyberGlove streaming with ``timestamp=True``; else 0).
+        Whole records lost on the line, as in an overrun, leave the framing
+        intact: only a timestamp (or a sample counter) can show them.
     """
 
     frames_received: int
@@ -77,6 +82,7 @@ class SourceCounters:
     records_dropped: int
     glove_errors: int
     timeouts: int
+    samples_missed: int = 0
 
 
 class _PortReader:
@@ -121,6 +127,7 @@ class _SerialSource:
         self._blocks: deque = deque()
         self._n_buffered = 0
         self._timeouts = 0
+        self._samples_missed = 0
         self._closed = False
         self._streaming = False
         options = dict(baudrate=self._baudrate, bytesize=serial.EIGHTBITS, parity=serial.PARITY_NONE,
@@ -150,6 +157,9 @@ class _SerialSource:
     def _request_frames(self, attempt: int) -> None:
         """Ask for frames (poll) or restart the stream after a silence (``attempt`` > 0)."""
 
+    def _count_missed(self, meta: dict) -> None:
+        """Count the samples missing between the frames just received (needs a glove timestamp)."""
+
     # --------------------------------------------------------- public API
     @property
     def columns(self) -> tuple[str, ...]:
@@ -167,7 +177,8 @@ class _SerialSource:
         parsed = self._parser.counters
         return SourceCounters(frames_received=parsed.records_ok, bytes_received=parsed.bytes_in,
                               bytes_dropped=parsed.bytes_dropped, records_dropped=parsed.records_dropped,
-                              glove_errors=parsed.glove_errors, timeouts=self._timeouts)
+                              glove_errors=parsed.glove_errors, timeouts=self._timeouts,
+                              samples_missed=self._samples_missed)
 
     def read(self, n_frames: int, return_meta: bool = False):
         """Read exactly ``n_frames`` frames.
@@ -307,8 +318,10 @@ class _SerialSource:
             if frames:
                 counts = np.concatenate([f.counts for f in frames])
                 times = np.full(len(counts), received_at)
-                self._blocks.append((counts, times, self._meta(frames)))
+                meta = self._meta(frames)
+                self._blocks.append((counts, times, meta))
                 self._n_buffered += len(counts)
+                self._count_missed(meta)
 
     def _drain(self) -> None:
         """Discard input until the line has been silent for a moment."""
@@ -453,6 +466,12 @@ class CyberGloveSource(_SerialSource):
     glove timestamp and the status bits are in a second frame with the same
     index (``return_meta=True``), never in the sensor columns.
 
+    Loss: records damaged on the line are dropped by the parser and counted
+    (``counters.bytes_dropped``, ``records_dropped``). Records lost whole, as
+    in a UART overrun, leave no trace in the framing; with ``timestamp=True``
+    in stream mode the gaps in the glove's timestamp count them
+    (``counters.samples_missed``).
+
     The source is a context manager; closing it stops the stream and releases
     the port, also after an error. Use one source per glove; two gloves are
     two sources.
@@ -482,6 +501,7 @@ class CyberGloveSource(_SerialSource):
         self.status = bool(status)
         self._layout_override = layout
         self._replies: deque = deque()
+        self._last_tick = self._tick_period = None
         self._parser = cyberglove.CyberGloveParser(synced=True)
         super().__init__(url, timeout=timeout, retries=retries, serial_options=serial_options)
 
@@ -531,6 +551,10 @@ class CyberGloveSource(_SerialSource):
 
         return self._wait_for(reply, f"no reply to {description}", lambda attempt: self._write(command))
 
+    def flush(self) -> None:
+        super().flush()
+        self._last_tick = None  # the frames flushed were not missed
+
     def _request_frames(self, attempt: int) -> None:
         if self._streaming:
             if attempt:
@@ -543,6 +567,21 @@ class CyberGloveSource(_SerialSource):
             raise GloveNotPluggedIn(f"the CyberGlove interface on {self.url!r} reports no glove plugged in "
                                     f"(error eg): plug the sensor glove into the box")
         self._replies.append(event)  # replies and other errors go to the command waiting for them
+
+    def _count_missed(self, meta: dict) -> None:
+        if not (self._streaming and self.timestamp):
+            return
+        ticks = meta["glove_timestamp"].astype(np.int64)
+        if self._last_tick is not None:
+            ticks = np.concatenate([[self._last_tick], ticks])
+        self._last_tick = int(ticks[-1])
+        steps = np.diff(ticks) % (1 << 32)  # the glove's counter wraps at 32 bits
+        steps = steps[steps > 0]
+        if not len(steps):
+            return
+        # The smallest step seen is one sample period: lost samples only lengthen steps.
+        self._tick_period = min(self._tick_period or steps.min(), steps.min())
+        self._samples_missed += int(np.maximum(np.rint(steps / self._tick_period) - 1, 0).sum())
 
     def _meta(self, frames: list[Frames]) -> dict:
         meta = super()._meta(frames)

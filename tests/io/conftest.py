@@ -1,0 +1,61 @@
+"""Fixtures for the serial tests: emulators on real ptys, and a hang detector."""
+
+import threading
+
+import pytest
+
+from glove_estimators.io import GloveEmulator
+
+#: Simulated seconds per wall second in these tests: a tenth of the wall time.
+TIME_SCALE = 10
+
+
+@pytest.fixture
+def time_scale():
+    """The emulators' time compression."""
+    return TIME_SCALE
+
+
+@pytest.fixture
+def emulator():
+    """``emulator(layout, **options)`` starts a GloveEmulator on a pty (or ``socket=True``)."""
+    started = []
+
+    def start(layout="cyberglove_22", socket=False, **options):
+        options.setdefault("time_scale", TIME_SCALE)
+        glove = GloveEmulator(layout, **options)
+        started.append(glove)
+        glove.start_socket() if socket else glove.start()
+        return glove
+
+    yield start
+    for glove in started:
+        glove.stop()
+
+
+def _finishes(function, within=20.0):
+    outcome = {}
+
+    def target():
+        try:
+            outcome["result"] = function()
+        except BaseException as exc:  # handed to the test thread
+            outcome["error"] = exc
+
+    worker = threading.Thread(target=target, daemon=True)
+    worker.start()
+    worker.join(within)
+    assert not worker.is_alive(), f"{function} hung for {within} s"
+    if "error" in outcome:
+        raise outcome["error"]
+    return outcome.get("result")
+
+
+@pytest.fixture
+def finishes():
+    """``finishes(function, within=20)``: run it in a thread and fail if it hangs.
+
+    Returns its result or raises its error. The bound only detects a hang; it
+    is generous enough never to trip on a slow machine.
+    """
+    return _finishes
