@@ -611,12 +611,24 @@ def test_out_of_domain_extrapolate_differs_from_clamp_only_outside(isosurface_mo
             j, outside = clamp.columns_[k], masks[sensor]
             assert_allclose(b[~outside, j], a[~outside, j], rtol=1e-12, atol=1e-9, err_msg=sensor)
     # The built rows lie 20 counts beyond an edge (above it for index_mpj and middle_mpj, below
-    # it for pinky_mpj): extending the edge cells' patches must give something other than the edge.
-    a, b = clamp.transform(X), extrapolate.transform(X)
+    # it for pinky_mpj): "extrapolate" must extend the edge cell's bilinear patch. Where the LUT's
+    # edge is filled from the nearest hull point the patch is flat, and the extension equals the
+    # edge value; elsewhere it differs. Either way it must equal the patch computed here.
+    b = extrapolate.transform(X)
+    values = X.to_numpy(dtype=float)
     for k, sensor in enumerate(clamp.sensors_):
         j, outside = clamp.columns_[k], expected[sensor]
-        gap = np.abs(b[outside, j] - a[outside, j])
-        assert (gap > 1e-6).all(), f"{sensor}: extrapolate equals clamp beyond the domain (gap {gap} degrees)"
+        lut, (lo_l, hi_l, lo_r, hi_r) = extrapolate.luts_[k], extrapolate.domains_[k]
+        left, right = (values[outside, c] for c in extrapolate.neighbour_columns_[k])
+        t = (left - lo_l) / (hi_l - lo_l) * (lut.shape[0] - 1)
+        u = (right - lo_r) / (hi_r - lo_r) * (lut.shape[1] - 1)
+        i0 = np.clip(np.floor(t), 0, lut.shape[0] - 2).astype(int)
+        j0 = np.clip(np.floor(u), 0, lut.shape[1] - 2).astype(int)
+        t, u = t - i0, u - j0
+        s0 = (lut[i0, j0] * (1 - t) * (1 - u) + lut[i0 + 1, j0] * t * (1 - u)
+              + lut[i0, j0 + 1] * (1 - t) * u + lut[i0 + 1, j0 + 1] * t * u)
+        angle = extrapolate.gains_[k] * (s0 - values[outside, j])
+        assert_allclose(b[outside, j], angle, rtol=1e-9, atol=1e-7, err_msg=sensor)
 
 
 def test_count_out_of_domain_counts_and_does_not_change_the_estimator(fitted22, outside_rows, session22):
