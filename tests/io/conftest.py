@@ -2,9 +2,10 @@
 
 import threading
 
+import numpy as np
 import pytest
 
-from glove_estimators.io import GloveEmulator
+from glove_estimators.io import Frames, GloveEmulator
 
 #: Simulated seconds per wall second in these tests: a tenth of the wall time.
 TIME_SCALE = 10
@@ -59,3 +60,27 @@ def finishes():
     is generous enough never to trip on a slow machine.
     """
     return _finishes
+
+
+def _feed(parser, data, chunk=None):
+    step = chunk or max(len(data), 1)
+    for start in range(0, len(data), step):
+        parser.receive_data(data[start:start + step])
+    return list(parser.events())
+
+
+@pytest.fixture
+def feed():
+    """``feed(parser, data, chunk=None)``: feed whole or ``chunk`` bytes at a time; return the events."""
+    return _feed
+
+
+def _frame_rows(events):
+    blocks = [e.counts for e in events if isinstance(e, Frames)]
+    return np.concatenate(blocks) if blocks else np.empty((0, 0), np.uint8)
+
+
+@pytest.fixture
+def frame_rows():
+    """``frame_rows(events)``: the counts of all Frames events, stacked."""
+    return _frame_rows

@@ -14,19 +14,6 @@ from glove_estimators.io.protocols import (
 from glove_estimators.io.protocols._cyberglove import _MAX_SEGMENT
 
 
-def feed(parser, data, chunk=None):
-    """Feed ``data`` whole, or ``chunk`` bytes at a time, and return the events in order."""
-    step = chunk or max(len(data), 1)
-    for start in range(0, len(data), step):
-        parser.receive_data(data[start:start + step])
-    return list(parser.events())
-
-
-def frame_rows(events):
-    blocks = [e.counts for e in events if isinstance(e, Frames)]
-    return np.concatenate(blocks) if blocks else np.empty((0, 0), np.uint8)
-
-
 @pytest.fixture
 def counts22():
     rng = np.random.default_rng(1)
@@ -35,7 +22,7 @@ def counts22():
 
 @pytest.mark.parametrize("n_sensors", [18, 22])
 @pytest.mark.parametrize("chunk", [None, 1, 7])
-def test_stream_records_decode_in_order(n_sensors, chunk):
+def test_stream_records_decode_in_order(n_sensors, chunk, feed, frame_rows):
     counts = np.random.default_rng(n_sensors).integers(1, 255, (10, n_sensors))
     parser = CyberGloveParser(n_sensors)
     events = feed(parser, encode_records(counts), chunk)
@@ -50,13 +37,13 @@ def test_default_record_lengths_match_the_brief():
     assert record_length(18) == 20 and record_length(22) == 24
 
 
-def test_polled_reply_and_streamed_record_are_both_accepted(counts22):
+def test_polled_reply_and_streamed_record_are_both_accepted(counts22, feed, frame_rows):
     data = encode_records(counts22[:1], lead=b"G") + encode_records(counts22[1:2], lead=b"S")
     np.testing.assert_array_equal(frame_rows(feed(CyberGloveParser(22), data)), counts22[:2])
 
 
 @pytest.mark.parametrize("chunk", [None, 1])
-def test_timestamp_and_status_fields(counts22, chunk):
+def test_timestamp_and_status_fields(counts22, chunk, feed, frame_rows):
     ticks = [0, 1, 255, 256, 0x01000000, 2**32 - 1]
     status = [status_byte(), status_byte(wrist_switch=True), status_byte(light=True), 7, 1, 3]
     data = encode_records(counts22, timestamps=ticks, status=status)
@@ -75,7 +62,7 @@ def test_timestamp_zero_bytes_are_flagged_not_sent():
     assert decode_timestamps(field).tolist() == [0x00010000]
 
 
-def test_status_only_record(counts22):
+def test_status_only_record(counts22, feed):
     parser = CyberGloveParser(22, status=True)
     events = feed(parser, encode_records(counts22, status=1))
     assert np.concatenate([e.status for e in events]).tolist() == [1] * 6
@@ -83,7 +70,7 @@ def test_status_only_record(counts22):
 
 
 @pytest.mark.parametrize("query, value", [("S", 18), ("S", 22), ("R", 1), ("R", 0)])
-def test_fixed_length_query_replies_are_read_by_length(query, value, counts22):
+def test_fixed_length_query_replies_are_read_by_length(query, value, counts22, feed):
     # ?R of a left glove carries a NUL value byte; a record must still follow cleanly.
     data = encode_query_reply(query, value) + encode_records(counts22[:1])
     for chunk in (None, 1):
@@ -93,18 +80,18 @@ def test_fixed_length_query_replies_are_read_by_length(query, value, counts22):
 
 
 @pytest.mark.parametrize("query", ["i", "V"])
-def test_text_query_replies(query):
+def test_text_query_replies(query, feed):
     events = feed(CyberGloveParser(22), encode_query_reply(query, "CyberGlove II v1.2"), 1)
     assert events == [QueryReply(query, "CyberGlove II v1.2")]
 
 
-def test_set_command_echoes():
+def test_set_command_echoes(feed):
     events = feed(CyberGloveParser(22), encode_echo("T") + encode_echo("D") + encode_echo("U"))
     assert events == [CommandEcho("T"), CommandEcho("D"), CommandEcho("U")]
 
 
 @pytest.mark.parametrize("code", list("?gsny"))
-def test_every_error_code_after_any_command(code):
+def test_every_error_code_after_any_command(code, feed):
     data = (encode_error("G", code) + encode_error("S", code) + encode_error("T", code)
             + encode_error(None, code) + encode_error("?S", code) + encode_error("?i", code))
     parser = CyberGloveParser(22)
@@ -116,13 +103,13 @@ def test_every_error_code_after_any_command(code):
     assert GloveErrorReply("G", "g").meaning == "glove not plugged in"
 
 
-def test_unknown_error_code_is_dropped_not_reported():
+def test_unknown_error_code_is_dropped_not_reported(feed):
     parser = CyberGloveParser(22)
     assert feed(parser, b"Gex\0") == []
     assert parser.counters.bytes_dropped == 4 and parser.counters.glove_errors == 0
 
 
-def test_garbage_before_and_between_records_is_counted(counts22):
+def test_garbage_before_and_between_records_is_counted(counts22, feed, frame_rows):
     clean = encode_records(counts22)
     data = b"\xff\x10garbage\0" + clean[:24] + b"noise\0" + clean[24:]
     parser = CyberGloveParser(22)
@@ -131,7 +118,7 @@ def test_garbage_before_and_between_records_is_counted(counts22):
     assert parser.bytes_in == parser.bytes_consumed + parser.bytes_dropped
 
 
-def test_dropped_terminator_recovers_the_next_record(counts22):
+def test_dropped_terminator_recovers_the_next_record(counts22, feed, frame_rows):
     records = [encode_records(row) for row in counts22]
     data = records[0] + records[1][:-1] + b"".join(records[2:])
     parser = CyberGloveParser(22)
@@ -139,13 +126,13 @@ def test_dropped_terminator_recovers_the_next_record(counts22):
     assert parser.counters.bytes_dropped == 23 and parser.counters.records_dropped == 1
 
 
-def test_three_records_run_together_keep_only_the_last(counts22):
+def test_three_records_run_together_keep_only_the_last(counts22, feed, frame_rows):
     records = [encode_records(row) for row in counts22]
     data = records[0][:-1] + records[1][:-1] + records[2]
     np.testing.assert_array_equal(frame_rows(feed(CyberGloveParser(22), data)), counts22[[2]])
 
 
-def test_inserted_byte_never_yields_a_shifted_record():
+def test_inserted_byte_never_yields_a_shifted_record(feed, frame_rows):
     # A first sensor byte equal to "G" makes the record's tail look like a
     # record once a byte is inserted later in it: it must still be lost.
     row = np.full(22, 50)
@@ -160,7 +147,7 @@ def test_inserted_byte_never_yields_a_shifted_record():
     assert parser.counters.records_dropped == 1
 
 
-def test_duplicated_lead_loses_the_record_and_doubled_nul_keeps_it(counts22):
+def test_duplicated_lead_loses_the_record_and_doubled_nul_keeps_it(counts22, feed, frame_rows):
     records = [encode_records(row) for row in counts22[:3]]
     parser = CyberGloveParser(22)
     rows = frame_rows(feed(parser, records[0][:1] + records[0] + records[1] + b"\0" + records[2]))
@@ -168,13 +155,13 @@ def test_duplicated_lead_loses_the_record_and_doubled_nul_keeps_it(counts22):
     assert parser.counters.bytes_dropped == 25 + 1
 
 
-def test_inserted_nul_splits_and_loses_only_that_record(counts22):
+def test_inserted_nul_splits_and_loses_only_that_record(counts22, feed, frame_rows):
     records = [encode_records(row) for row in counts22[:3]]
     data = records[0] + records[1][:9] + b"\0" + records[1][9:] + records[2]
     np.testing.assert_array_equal(frame_rows(feed(CyberGloveParser(22), data, 1)), counts22[[0, 2]])
 
 
-def test_sensor_byte_255_is_not_a_count():
+def test_sensor_byte_255_is_not_a_count(feed, frame_rows):
     row = np.full(22, 100)
     bad = bytearray(encode_records(row))
     bad[5] = 255
@@ -183,7 +170,7 @@ def test_sensor_byte_255_is_not_a_count():
     assert parser.counters.bytes_dropped == 24
 
 
-def test_unsynced_start_drops_up_to_the_first_nul(counts22):
+def test_unsynced_start_drops_up_to_the_first_nul(counts22, feed, frame_rows):
     data = encode_records(counts22)
     # Starting 4 bytes into a record, a synced parser would try the rest as a segment.
     parser = CyberGloveParser(22, synced=False)
@@ -194,7 +181,7 @@ def test_unsynced_start_drops_up_to_the_first_nul(counts22):
     assert parser.counters.bytes_dropped == 20
 
 
-def test_discard_pending_resynchronises(counts22):
+def test_discard_pending_resynchronises(counts22, feed, frame_rows):
     data = encode_records(counts22)
     parser = CyberGloveParser(22)
     parser.receive_data(data[:30])
@@ -204,7 +191,7 @@ def test_discard_pending_resynchronises(counts22):
     np.testing.assert_array_equal(rows, counts22[[0, 2, 3, 4, 5]])
 
 
-def test_configure_changes_the_layout_of_later_records(counts22):
+def test_configure_changes_the_layout_of_later_records(counts22, feed):
     parser = CyberGloveParser(22)
     events = feed(parser, encode_records(counts22[:1]) + encode_echo("D"))
     assert events[-1] == CommandEcho("D")
@@ -213,7 +200,7 @@ def test_configure_changes_the_layout_of_later_records(counts22):
     assert events[0].timestamp.tolist() == [42]
 
 
-def test_endless_segment_is_given_up_without_unbounded_buffering(counts22):
+def test_endless_segment_is_given_up_without_unbounded_buffering(counts22, feed, frame_rows):
     parser = CyberGloveParser(22)
     parser.receive_data(b"G" * (_MAX_SEGMENT + 10))
     assert parser.counters.bytes_pending == 0
@@ -237,7 +224,7 @@ def test_next_event_returns_none_when_empty():
     assert parser.next_event() == CommandEcho("T") and parser.next_event() is None
 
 
-def test_batch_and_incremental_agree_on_a_messy_stream(counts22):
+def test_batch_and_incremental_agree_on_a_messy_stream(counts22, feed, frame_rows):
     records = [encode_records(row, timestamps=[i * 1000], status=1) for i, row in enumerate(counts22)]
     data = (b"xx\0" + records[0] + encode_query_reply("R", 0) + records[1][:-1] + records[2]
             + records[3][:7] + b"\0" + records[3][7:] + encode_error("S", "s") + records[4] + records[5])

@@ -33,6 +33,14 @@ def events_after(port, parser, command, n_events, timeout=5.0):
     return events
 
 
+def timestamped_parser(port, n_sensors):
+    """Switch the glove's timestamp on; return a parser that reads it."""
+    parser = CyberGloveParser(n_sensors)
+    assert events_after(port, parser, timestamp_command(True), 1) == [CommandEcho("D")]
+    parser.configure(timestamp=True)
+    return parser
+
+
 @pytest.mark.parametrize("layout, n_sensors", [("cyberglove_18", 18), ("cyberglove_22", 22)])
 def test_answers_queries(emulator, layout, n_sensors):
     glove = emulator(layout)
@@ -99,10 +107,7 @@ def test_streams_until_control_c(emulator):
 def test_stream_rate_and_glove_clock_follow_the_period(emulator):
     glove = emulator("cyberglove_18", rate_hz=250)
     with open_port(glove) as port:
-        parser = CyberGloveParser(18)
-        events_after(port, parser, timestamp_command(True), 1)
-        parser.configure(timestamp=True)
-        frames = events_after(port, parser, b"S", 50)
+        frames = events_after(port, timestamped_parser(port, 18), b"S", 50)
     ticks = np.concatenate([f.timestamp for f in frames]).astype(np.int64)
     # Simulated microseconds: one sample period (4000 us) apart, within rounding.
     np.testing.assert_allclose(np.diff(ticks), 4000, atol=1)
@@ -126,9 +131,7 @@ def test_pacing_never_beats_the_baud_rate(emulator, socket, time_scale):
 def test_stall_freezes_the_glove_clock(emulator, time_scale):
     glove = emulator("cyberglove_18", rate_hz=100)
     with open_port(glove) as port:
-        parser = CyberGloveParser(18)
-        events_after(port, parser, timestamp_command(True), 1)
-        parser.configure(timestamp=True)
+        parser = timestamped_parser(port, 18)
         frames = events_after(port, parser, b"S", 5)
         glove.stall(0.3)
         frames += events_after(port, parser, b"", 10)
