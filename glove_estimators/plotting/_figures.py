@@ -249,7 +249,10 @@ def plot_abduction_traces(angles_by_method: dict, y: pd.DataFrame, pair: str, mo
     for i, name in enumerate(angles_by_method):
         labels[i] = f"{name} (RMSE {np.sqrt(np.mean(np.concatenate(squared[name]))):.1f} deg)"
     fig.legend(handles, labels, loc="outside lower center", ncols=len(labels), fontsize=8)
-    fig.suptitle(f"Abduction of the {pair.replace('_', '-')} pair", fontsize=11)
+    kinds = {motion.split("_")[0] for motion in motions}
+    along = {"zero": "zero-abduction", "wedge": "wedge"}.get(kinds.pop(), "") if len(kinds) == 1 else ""
+    fig.suptitle(f"Abduction of the {pair.replace('_', '-')} pair along its {along} trajectories".replace("  ", " "),
+                 fontsize=11)
     return fig
 
 
