@@ -205,12 +205,9 @@ class _SerialSource:
         GloveTimeout, GloveNotPluggedIn, GloveDisconnected
         """
         self._check_open()
-        n_frames = int(n_frames)
-        if n_frames < 0:
-            raise ValueError(f"n_frames must be >= 0, got {n_frames}")
-        while self._n_buffered < n_frames:
-            self._wait_for_frames()
-        return self._take(n_frames, return_meta)
+        if int(n_frames) != n_frames or n_frames < 0:
+            raise ValueError(f"n_frames must be a whole number >= 0, got {n_frames!r}")
+        return self._take(self._wait_for_batch(int(n_frames)), return_meta)
 
     def iter_chunks(self, chunk_size: int | None = None, return_meta: bool = False):
         """Yield frames as DataFrames until the source is closed.
@@ -224,12 +221,18 @@ class _SerialSource:
             Yield ``(X, meta)`` pairs, as :meth:`read`.
         """
         while not self._closed:
-            if chunk_size is None:
-                if not self._n_buffered:
-                    self._wait_for_frames()
-                yield self._take(self._n_buffered, return_meta)
-            else:
-                yield self.read(chunk_size, return_meta)
+            yield self._take(self._wait_for_batch(chunk_size), return_meta)
+
+    def iter_counts(self, chunk_size: int | None = None):
+        """Yield ``(counts, host_times)`` arrays, without building DataFrames: the low-latency path.
+
+        ``counts`` has shape (n_frames, n_sensors) in layout order and the
+        wire's integer dtype; ``host_times`` holds each frame's receive time.
+        Feed ``counts`` to :meth:`LiveCalibrator.transform_frames`.
+        """
+        while not self._closed:
+            counts, times, _ = self._take_arrays(self._wait_for_batch(chunk_size))
+            yield counts, times
 
     def __iter__(self):
         return self.iter_chunks()
@@ -351,34 +354,41 @@ class _SerialSource:
                            f"{attempts} attempt{'s' * (attempts > 1)}; check that it is powered, connected "
                            f"and set to {self._baudrate} baud 8N1")
 
+    def _wait_for_batch(self, chunk_size: int | None) -> int:
+        """Receive until ``chunk_size`` frames (None: at least one) are buffered; return how many to take."""
+        while self._n_buffered < (1 if chunk_size is None else chunk_size):
+            self._wait_for_frames()
+        return self._n_buffered if chunk_size is None else chunk_size
+
     def _wait_for_frames(self) -> None:
         before = self._parser.records_ok
         what = "no frame arrived" if self._streaming else "no reply to G"
         self._wait_for(lambda: self._parser.records_ok > before, what, self._request_frames)
 
-    def _take(self, n_frames: int, return_meta: bool):
+    def _take_arrays(self, n_frames: int):
+        """Remove ``n_frames`` buffered frames: counts (wire dtype), receive times, metadata."""
         if len(self._blocks) > 1:
             parts = list(self._blocks)
             merged = {key: np.concatenate([p[2][key] for p in parts]) for key in parts[0][2]}
             self._blocks = deque([(np.concatenate([p[0] for p in parts]),
                                    np.concatenate([p[1] for p in parts]), merged)])
-        if self._blocks:
-            counts, times, meta = self._blocks.popleft()
-        else:
-            counts, times, meta = np.empty((0, self.layout.n_sensors)), np.empty(0), None
+        if not self._blocks:
+            no_frames = Frames(np.empty((0, self.layout.n_sensors)), np.empty(0, np.int64),
+                               np.empty(0, np.uint32), np.empty(0, np.uint8))
+            return no_frames.counts, np.empty(0), self._meta([no_frames])
+        counts, times, meta = self._blocks.popleft()
         if n_frames < len(counts):
             self._blocks.append((counts[n_frames:], times[n_frames:],
                                  {key: value[n_frames:] for key, value in meta.items()}))
         self._n_buffered -= min(n_frames, len(counts))
-        index = pd.Index(times[:n_frames], name=TIME_INDEX)
-        X = pd.DataFrame(counts[:n_frames].astype(np.float64), index=index, columns=list(self.columns))
+        return counts[:n_frames], times[:n_frames], {key: value[:n_frames] for key, value in meta.items()}
+
+    def _take(self, n_frames: int, return_meta: bool):
+        counts, times, meta = self._take_arrays(n_frames)
+        index = pd.Index(times, name=TIME_INDEX)
+        X = pd.DataFrame(counts.astype(np.float64), index=index, columns=list(self.columns))
         X.attrs.update(self._attrs())
-        if not return_meta:
-            return X
-        if meta is None:
-            meta = self._meta([Frames(np.empty((0, 0)), np.empty(0, np.int64),
-                                      np.empty(0, np.uint32), np.empty(0, np.uint8))])
-        return X, pd.DataFrame({key: value[:n_frames] for key, value in meta.items()}, index=index)
+        return (X, pd.DataFrame(meta, index=index)) if return_meta else X
 
     def _attrs(self) -> dict:
         return {"glove": self.layout.model, "layout": self.layout.name,

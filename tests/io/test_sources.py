@@ -83,6 +83,18 @@ def test_chunks_feed_a_pipeline_directly(emulator):
     assert glove.period == pytest.approx(1 / 200, abs=1e-5)
 
 
+def test_iter_counts_gives_plain_arrays(emulator):
+    glove = emulator("cyberglove_18", frames=numbered_frames(10_000, "cyberglove_18"))
+    with CyberGloveSource(glove.url) as source:
+        counts, times = next(source.iter_counts(10))
+        asap, _ = next(source.iter_counts())
+        empty, meta = source.read(0, return_meta=True)
+    assert counts.shape == (10, 18) and counts.dtype == np.uint8 and times.shape == (10,)
+    assert frame_numbers(counts, "cyberglove_18").tolist() == list(range(10))
+    assert len(asap) >= 1 and frame_numbers(asap, "cyberglove_18")[0] == 10
+    assert empty.shape == (0, 18) and list(meta.columns) == ["sample_index"]
+
+
 def test_two_gloves_at_once_one_left_handed(emulator):
     left = emulator(CYBERGLOVE_18.with_handedness("left"), frames=numbered_frames(10_000, "cyberglove_18"))
     right = emulator("cyberglove_22", frames=numbered_frames(10_000))
