@@ -10,6 +10,7 @@ import sys
 
 from .._persistence import CalibrationFileError
 from ..calibrators import CalibrationError
+from ..io import GloveError
 from ..recordings import LabelError, RecordingError
 from ._commands import CommandError, command_apply, command_fit, command_inspect, command_rezero
 
@@ -78,7 +79,53 @@ def build_parser() -> argparse.ArgumentParser:
     inspect.add_argument("calibration", help="calibration file (.skops)")
     inspect.set_defaults(handler=command_inspect)
 
+    _add_glove_commands(commands)
     return parser
+
+
+def _glove_options(command, default_time_scale):
+    where = command.add_mutually_exclusive_group()
+    where.add_argument("--port", help="the glove's serial port or pyserial URL (/dev/ttyUSB0, socket://host:port)")
+    where.add_argument("--emulate", action="store_true",
+                       help="use an emulated glove on a pseudo-terminal, driven by the simulated user")
+    command.add_argument("--layout", default="cyberglove_22", choices=["cyberglove_18", "cyberglove_22"],
+                         help="emulated glove layout (default: %(default)s)")
+    command.add_argument("--seed", type=int, default=0, help="emulated user (default: %(default)s)")
+    command.add_argument("--time-scale", type=float, default=default_time_scale,
+                         help="emulated seconds per wall second (default: %(default)s)")
+    command.add_argument("--rate", type=float, default=100.0, help="sample rate in Hz (default: %(default)s)")
+
+
+def _add_glove_commands(commands):
+    from ._record import command_record
+    from ._stream import command_stream
+
+    record = commands.add_parser("record", help="record the calibration protocol, guided and checked",
+                                 description="Guide a user through the calibration protocol motion by motion, "
+                                             "check each one (glove answering, workspace covered, still finger "
+                                             "still), offer to redo a failed one, and save the recording.")
+    _glove_options(record, default_time_scale=10.0)
+    record.add_argument("-o", "--output", default="session.csv", help="recording to write (default: %(default)s)")
+    record.add_argument("--repetitions", type=int, default=5, help="protocol repetitions (default: %(default)s)")
+    record.add_argument("--wedge-deg", type=float, default=25.0, help="the wedge's angle (default: %(default)s)")
+    record.add_argument("--hold-seconds", type=float, default=1.5, help="seconds per held posture (default: 1.5)")
+    record.add_argument("--motion-seconds", type=float, default=4.0, help="seconds per trajectory (default: 4)")
+    record.add_argument("--yes", action="store_true", help="answer every prompt with yes (scripted runs)")
+    record.add_argument("--emulate-mistake", action="append", default=[], metavar="MOTION",
+                        help="with --emulate: the simulated user gets this motion wrong the first time")
+    record.set_defaults(handler=command_record)
+
+    stream = commands.add_parser("stream", help="stream calibrated angles from a glove, live",
+                                 description="Read the glove, calibrate every frame and write CSV lines to "
+                                             "stdout or a file, or UDP datagrams to HOST:PORT. Ctrl-C stops.")
+    stream.add_argument("calibration", help="calibration file (.skops)")
+    _glove_options(stream, default_time_scale=1.0)
+    stream.add_argument("--units", default="deg", choices=["deg", "rad"], help="angle units (default: deg)")
+    target = stream.add_mutually_exclusive_group()
+    target.add_argument("-o", "--output", help="write CSV lines to this file instead of stdout")
+    target.add_argument("--udp", metavar="HOST:PORT", help="send one datagram per frame to HOST:PORT")
+    stream.add_argument("--frames", type=int, default=0, help="stop after this many frames (default: never)")
+    stream.set_defaults(handler=command_stream)
 
 
 def _command_demo(args):
@@ -93,7 +140,7 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.handler(args)
-    except (CommandError, CalibrationError, CalibrationFileError, LabelError, RecordingError) as error:
+    except (CommandError, CalibrationError, CalibrationFileError, GloveError, LabelError, RecordingError) as error:
         print(f"glove-calibrate {args.command}: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

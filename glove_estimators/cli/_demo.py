@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
+import io
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from .._persistence import save
 from ..calibrators import comparison_pipelines
 from ..evaluation import RepetitionSplit, compare, paper_coupling_comparison
-from ..recordings import write_recording
-from ..simulation import simulate_session
+from ..recordings import WEDGE_MOTIONS, write_recording
 from ._commands import fit_calibration, log
+from ._progress import ProgressBar
+from ._record import guided_recording, open_glove, protocol_steps
 
 
 def summary_table(table: pd.DataFrame) -> pd.DataFrame:
@@ -25,16 +28,38 @@ def summary_table(table: pd.DataFrame) -> pd.DataFrame:
     return summary.unstack("method").round(2)
 
 
-def run_demo(output_dir, seed=0, layout="cyberglove_22", n_repetitions=5, record=None):
-    """Record (or simulate), compare, fit, save and plot; returns the paths written.
+def record_over_serial(layout, seed, n_repetitions, time_scale=50.0, rate_hz=100.0):
+    """Record the protocol from an emulated glove on a pseudo-terminal, through CyberGloveSource.
 
-    ``record`` is a callable ``(layout, seed, n_repetitions) -> (X, y)``; by
-    default the session is simulated directly.
+    The emulator plays a simulated user's motions; the recording carries only
+    what a real one would (nominal angles, no ground truth).
+    """
+    steps = protocol_steps(n_repetitions, rate_hz)
+    with open_glove(emulate=True, layout=layout, seed=seed, time_scale=time_scale, rate_hz=rate_hz,
+                    n_repetitions=n_repetitions) as (source, perform):
+        with ProgressBar(len(steps), "recording the protocol", unit="motions") as bar:
+            X, y = guided_recording(source, steps, perform=perform, out=io.StringIO(), quiet=True,
+                                    on_done=lambda step: bar.update(1))
+        counters = source.counters
+    log(f"serial line: {counters.frames_received} records received, {counters.records_dropped} dropped "
+        f"(partial records discarded between motions), {counters.glove_errors} glove errors")
+    X.index = pd.Index(np.arange(len(X)) / rate_hz, name="time_s")
+    y.index = X.index
+    X.attrs.update(layout=layout, glove_model=source.layout.model, handedness=source.layout.handedness,
+                   sample_rate_hz=rate_hz)
+    return X, y
+
+
+def run_demo(output_dir, seed=0, layout="cyberglove_22", n_repetitions=5, record=record_over_serial):
+    """Record, compare, fit, save and plot; returns the paths written.
+
+    ``record`` is a callable ``(layout, seed, n_repetitions) -> (X, y)``: by
+    default the protocol is recorded over a pseudo-terminal from the emulated
+    glove (:func:`record_over_serial`).
     """
     started = time.monotonic()
     output_dir = Path(output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
-    record = record or (lambda lay, s, n: simulate_session(lay, seed=s, n_repetitions=n))
     X, y = record(layout, seed, n_repetitions)
     recording = write_recording(output_dir / "session.csv", X, y)
     log(f"recorded {len(X)} frames ({len(X) / X.attrs.get('sample_rate_hz', 100.0):.0f} s of glove time), "
@@ -69,10 +94,25 @@ def run_demo(output_dir, seed=0, layout="cyberglove_22", n_repetitions=5, record
 
 
 def _write_figures(pipeline, X, y, folder):
+    """The paper's figures for this session: Tables 1-3, Figs. 5/6 (S0), 7/9 (traces) and 8 (regression)."""
     try:
-        from ..plotting import demo_figures
-    except ImportError as error:
+        from .. import plotting
+    except ImportError as error:  # matplotlib is the optional "plot" extra
         log(f"figures skipped: {error}")
         return []
     folder.mkdir(parents=True, exist_ok=True)
-    return demo_figures(pipeline, X, y, folder)
+    last = int(y["repetition"].max())
+    train = (y["repetition"] != last).to_numpy() & ~y["motion"].str.startswith("wedge").to_numpy()
+    test = (y["repetition"] == last).to_numpy()
+    held_out = {name: pipe.fit(X[train], y[train]) for name, pipe in comparison_pipelines().items()}
+    angles = {name: pipe.transform(X[test]) for name, pipe in held_out.items()}
+    figures = {
+        "coupling_tables.png": plotting.plot_coupling_tables(X, y),
+        "isosurface_ring_middle.png": plotting.plot_isosurface(pipeline, "ring_middle_abduction", X, y),
+        "traces_zero_ring_pinky.png": plotting.plot_abduction_traces(angles, y[test], "ring_pinky"),
+        "traces_wedge_ring_pinky.png": plotting.plot_abduction_traces(angles, y[test], "ring_pinky",
+                                                                       motions=WEDGE_MOTIONS),
+        "regression_middle_index.png": plotting.plot_regression_fit(held_out["regression"], X[train], y[train],
+                                                                     "middle_index_abduction"),
+    }
+    return [plotting.save_figure(figure, folder / name) for name, figure in figures.items()]

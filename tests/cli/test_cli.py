@@ -11,7 +11,7 @@ from glove_estimators import load, simulate_session
 from glove_estimators.cli import build_parser, main
 from glove_estimators.recordings import read_recording, write_recording
 
-COMMANDS = ["demo", "fit", "apply", "rezero", "inspect"]
+COMMANDS = ["demo", "record", "fit", "apply", "stream", "rezero", "inspect"]
 
 
 @pytest.fixture(scope="module")
