@@ -158,7 +158,7 @@ class EmulatedUser:
         return 1 + max(key[3] for key in self._frames)
 
 
-def guided_recording(source, steps, wedge_deg=25.0, ask=None, perform=None, max_attempts=3, out=sys.stdout,
+def guided_recording(source, steps, wedge_deg=25.0, ask=None, perform=None, max_attempts=3, out=None,
                      quiet=False, on_done=None):
     """Record ``steps`` from ``source``, telling the user what to do and checking every motion.
 
@@ -168,6 +168,7 @@ def guided_recording(source, steps, wedge_deg=25.0, ask=None, perform=None, max_
     each motion. Returns ``(X, y)`` in the recording contract.
     """
     ask = ask or (lambda question: True)
+    out = out or sys.stdout
     recorded, labels = [], []
     sensors = list(source.columns)
     for number, step in enumerate(steps, start=1):
