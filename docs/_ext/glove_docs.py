@@ -19,6 +19,7 @@ import sys
 from pathlib import Path
 
 from docutils import nodes
+from docutils.parsers.rst import Directive
 from sphinx.directives.code import LiteralInclude
 from sphinx.pycode import ModuleAnalyzer
 from sphinx.util import logging
@@ -160,7 +161,27 @@ def _check_api_page_lists_every_subpackage(app):
                            type="glove_docs", subtype="api")
 
 
+class CliHelp(Directive):
+    """``.. cli-help::`` renders ``glove-calibrate --help`` and every command's help, so the page cannot go stale."""
+
+    def run(self):
+        import argparse
+
+        from glove_estimators.cli import build_parser
+
+        parser = build_parser()
+        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        nodes_out = [nodes.literal_block(text=parser.format_help())]
+        for name, command in sub.choices.items():
+            section = nodes.section(ids=[f"cli-{name}"])
+            section += nodes.title(text=f"glove-calibrate {name}")
+            section += nodes.literal_block(text=command.format_help())
+            nodes_out.append(section)
+        return nodes_out
+
+
 def setup(app):
+    app.add_directive("cli-help", CliHelp)
     app.add_directive("include-if-exists", IncludeIfExists)
     app.connect("autodoc-process-docstring", _document_constants)
     app.connect("autodoc-process-docstring", _unlink_sklearn_labels)
