@@ -6,7 +6,7 @@ from numbers import Real
 
 import numpy as np
 from sklearn.base import _fit_context
-from sklearn.utils._param_validation import Interval
+from sklearn.utils._param_validation import Interval, StrOptions
 
 from ..recordings._labels import nominal_angles, select
 from ._base import BaseCalibrator, CalibrationError, reading_resolution
@@ -133,6 +133,13 @@ def extreme_points(col, values, quantile):
     # Counts that fall as the joint bends map the high extreme to the low limit.
     readings = [float(low), float(high)] if col.direction > 0 else [float(high), float(low)]
     return {"source": "extremes", "quantile": float(quantile), "readings": readings, "angles": list(col.limits)}
+
+
+def _equal_motion_weights(labels):
+    """Per sample, 1 / the size of its recorded motion, so that each motion weighs the same."""
+    groups = labels.groupby(["motion", "pair", "finger", "repetition"], sort=False, observed=True).ngroup()
+    sizes = groups.map(groups.value_counts())
+    return 1.0 / sizes.to_numpy(dtype=float)
 
 
 def _line_through(s1, s2, a1, a2):
@@ -292,6 +299,13 @@ class RegressionCalibrator(_LinearCalibrator):
         regressed; it falls back to the two-point line from its robust
         extremes (these quantiles) to its static constraints, and
         ``points_`` says so.
+    weighting : {"sample", "motion"}, default="sample"
+        ``"sample"`` weighs every labelled sample alike, as the baseline is
+        described (a line through every angle/sensor pair). ``"motion"``
+        gives every recorded motion (motion, pair, finger, repetition) the
+        same total weight, closer to the handful of posture points of the
+        paper's Fig. 8: long trajectories then no longer outvote a short
+        posture such as ``spread``.
 
     Attributes
     ----------
@@ -326,13 +340,15 @@ class RegressionCalibrator(_LinearCalibrator):
         **BaseCalibrator._parameter_constraints,
         "limits": [dict, None],
         "quantile": [Interval(Real, 0.0, 0.5, closed="left")],
+        "weighting": [StrOptions({"sample", "motion"})],
     }
 
-    def __init__(self, sensors=None, layout="auto", limits=None, quantile=0.01):
+    def __init__(self, sensors=None, layout="auto", limits=None, quantile=0.01, weighting="sample"):
         self.sensors = sensors
         self.layout = layout
         self.limits = limits
         self.quantile = quantile
+        self.weighting = weighting
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y):
@@ -353,6 +369,7 @@ class RegressionCalibrator(_LinearCalibrator):
         labels = self._validate_y(y, X.shape[0])
         owned = self._owned_columns(X.shape[1])
         lines, self.n_points_, self.points_ = [], {}, {}
+        motion_weights = _equal_motion_weights(labels) if self.weighting == "motion" else None
         for col in owned:
             values = X[:, col.position].astype(np.float64)
             angles = nominal_angles(labels, col.sensor or col.column)
@@ -370,7 +387,9 @@ class RegressionCalibrator(_LinearCalibrator):
                     f"sensor {col.column!r}: its labelled samples span {np.ptp(angles[known]):g} degrees but its "
                     f"readings barely change ({np.ptp(readings):g} counts), so the sensor did not follow the joint; "
                     f"check that it is plugged in and record the labelled postures again")
-            intercept, slope = np.polynomial.polynomial.polyfit(readings, angles[known], 1)
+            # polyfit weighs residuals, so the square root of a sample's weight.
+            weights = np.sqrt(motion_weights[known]) if motion_weights is not None else None
+            intercept, slope = np.polynomial.polynomial.polyfit(readings, angles[known], 1, w=weights)
             lines.append((float(slope), float(intercept)))
             self.points_[col.column] = {"source": "regression", "n_points": int(known.sum())}
         self._store_lines(owned, lines)
