@@ -58,6 +58,12 @@ class _TwoPointCalibrator(_LinearCalibrator):
         "quantile": [Interval(Real, 0.0, 0.5, closed="left")],
     }
 
+    def __init__(self, sensors=None, layout="auto", limits=None, quantile=0.01):
+        self.sensors = sensors
+        self.layout = layout
+        self.limits = limits
+        self.quantile = quantile
+
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y=None):
         """Find each owned sensor's two points and the line through them.
@@ -214,12 +220,6 @@ class LinearFlexCalibrator(_TwoPointCalibrator):
     _owner = "flex"
     _postures = ("flat", "fist")
 
-    def __init__(self, sensors=None, layout="auto", limits=None, quantile=0.01):
-        self.sensors = sensors
-        self.layout = layout
-        self.limits = limits
-        self.quantile = quantile
-
 
 class LinearAbductionCalibrator(_TwoPointCalibrator):
     """Two-point linear calibration of the abduction sensors: the vendor baseline.
@@ -265,12 +265,6 @@ class LinearAbductionCalibrator(_TwoPointCalibrator):
 
     _owner = "abduction"
     _postures = ("flat", "spread")
-
-    def __init__(self, sensors=None, layout="auto", limits=None, quantile=0.01):
-        self.sensors = sensors
-        self.layout = layout
-        self.limits = limits
-        self.quantile = quantile
 
 
 class RegressionCalibrator(_LinearCalibrator):
