@@ -12,8 +12,8 @@ from ._isosurface import (
     project_to_plane, sample_arc_length, sample_zero_abduction_curves,
 )
 from ._lut import (
-    OUT_OF_DOMAIN_MODES, bilinear_coefficients, count_outside, fit_zero_abduction_surface, lut_grid,
-    lut_lookup, lut_lookup_point, tabulate_surface,
+    LOOKUP_BACKENDS, OUT_OF_DOMAIN_MODES, bilinear_coefficients, count_outside, fit_zero_abduction_surface,
+    lookup_backend, lut_grid, lut_lookup, lut_lookup_point, numba_available, set_lookup_backend, tabulate_surface,
 )
 
 __all__ = [
@@ -21,5 +21,5 @@ __all__ = [
     "fit_parabola_spine", "fit_plane_projection", "fit_shared_cubics", "plane_to_points",
     "project_to_plane", "sample_arc_length", "sample_zero_abduction_curves",
     "OUT_OF_DOMAIN_MODES", "bilinear_coefficients", "lut_lookup_point", "count_outside", "fit_zero_abduction_surface", "lut_grid", "lut_lookup",
-    "tabulate_surface",
+    "tabulate_surface", "LOOKUP_BACKENDS", "lookup_backend", "numba_available", "set_lookup_backend",
 ]

@@ -15,7 +15,10 @@ an estimator can be persisted with skops.
 
 from __future__ import annotations
 
+import importlib.util
 import math
+import os
+import warnings
 
 import numpy as np
 from scipy.interpolate import LinearNDInterpolator
@@ -26,7 +29,8 @@ from ._isosurface import (
     sample_zero_abduction_curves, _as_points,
 )
 
-__all__ = ["OUT_OF_DOMAIN_MODES", "lut_grid", "tabulate_surface", "lut_lookup", "count_outside",
+__all__ = ["OUT_OF_DOMAIN_MODES", "LOOKUP_BACKENDS", "lut_grid", "tabulate_surface", "lut_lookup",
+           "lookup_backend", "set_lookup_backend", "numba_available", "count_outside",
            "fit_zero_abduction_surface"]
 
 #: Accepted values of ``lut_lookup(..., out_of_domain=...)``.
@@ -34,6 +38,11 @@ OUT_OF_DOMAIN_MODES = ("clamp", "extrapolate", "nan")
 
 # Queries per block in the nearest-hull search: bounds its (block, edges, 2) temporaries.
 _HULL_BLOCK = 2048
+#: Kernels of lut_lookup; see set_lookup_backend.
+LOOKUP_BACKENDS = ("auto", "numpy", "numba")
+# Below this many readings the numpy kernel runs whatever the backend: numba's import and
+# dispatch would cost more than they save.
+_COMPILED_FROM_READINGS = 1024
 # Readings per block in lut_lookup: its temporaries then stay in cache, which makes the
 # look-up about twice as fast as whole-array numpy on a million frames.
 _LOOKUP_BLOCK = 32768
@@ -217,12 +226,19 @@ def lut_lookup(lut, domain, s_left, s_right, out_of_domain="clamp", coefficients
 
     if coefficients is None:
         coefficients = bilinear_coefficients(lut)
-    twist, along_right, along_left, corner = coefficients
     left_scale = (n_left - 1) / (hi_left - lo_left)
     right_scale = (n_right - 1) / (hi_right - lo_right)
-    clamp = out_of_domain != "extrapolate"
-
     result = np.empty(s_left.size)
+    kernel = _numpy_lookup if s_left.size < _COMPILED_FROM_READINGS else _kernels[lookup_backend()]
+    kernel(coefficients, n_left, n_right, lo_left, hi_left, lo_right, hi_right, left_scale, right_scale,
+           out_of_domain != "extrapolate", out_of_domain == "nan", s_left, s_right, result)
+    return result.reshape(shape)
+
+
+def _numpy_lookup(coefficients, n_left, n_right, lo_left, hi_left, lo_right, hi_right, left_scale, right_scale,
+                  clamp, nan_outside, s_left, s_right, result):
+    """The look-up in numpy, block by block; ``_lut_numba.lookup`` repeats its float operations exactly."""
+    twist, along_right, along_left, corner = coefficients
     block = max(1, min(_LOOKUP_BLOCK, s_left.size))
     buffers = np.empty((3, block)), np.empty((2, block), dtype=np.intp)
     with np.errstate(invalid="ignore"):  # NaN readings cast to any index; mode="clip" keeps it valid
@@ -236,7 +252,7 @@ def lut_lookup(lut, domain, s_left, s_right, out_of_domain="clamp", coefficients
             t *= left_scale
             np.subtract(s_right[start:stop], lo_right, out=u, dtype=np.float64)
             u *= right_scale
-            if out_of_domain == "nan":
+            if nan_outside:
                 # on the readings, not on t and u: rounding in the scaling must not push an
                 # edge reading outside
                 readings_left, readings_right = s_left[start:stop], s_right[start:stop]
@@ -265,9 +281,79 @@ def lut_lookup(lut, domain, s_left, s_right, out_of_domain="clamp", coefficients
             scratch *= t
             out += scratch
             out += np.take(corner, cell, mode="clip", out=scratch)
-            if out_of_domain == "nan":
+            if nan_outside:
                 out[outside] = np.nan
-    return result.reshape(shape)
+
+
+def _numba_lookup(coefficients, n_left, n_right, lo_left, hi_left, lo_right, hi_right, left_scale, right_scale,
+                  clamp, nan_outside, s_left, s_right, result):
+    """The compiled look-up (numba), on float32 or float64 readings; imported on first use."""
+    from ._lut_numba import lookup
+
+    def as_float(readings):
+        return readings if readings.dtype in (np.float64, np.float32) else readings.astype(np.float64)
+
+    bounds = (float(lo_left), float(hi_left), float(lo_right), float(hi_right), float(left_scale), float(right_scale))
+    lookup(np.ascontiguousarray(coefficients, dtype=np.float64), n_left, n_right, *bounds, clamp, nan_outside,
+           as_float(s_left), as_float(s_right), result)
+
+
+_kernels = {"numpy": _numpy_lookup, "numba": _numba_lookup}
+
+
+def numba_available() -> bool:
+    """Whether numba (the ``fast`` extra) can be imported, without importing it."""
+    return importlib.util.find_spec("numba") is not None
+
+
+def set_lookup_backend(backend: str) -> str:
+    """Choose the kernel of :func:`lut_lookup` for long inputs; returns the previous choice.
+
+    Both kernels give the same float64 bits; the compiled one is several times
+    faster on a recording (see BENCHMARKS.md). Inputs shorter than
+    ``_COMPILED_FROM_READINGS`` always use numpy, so a fit or a live frame
+    never waits for numba to import.
+
+    Parameters
+    ----------
+    backend : {"auto", "numpy", "numba"}
+        ``"auto"`` (the default, also read from the environment variable
+        ``GLOVE_ESTIMATORS_LOOKUP_BACKEND``) is numba when it is installed,
+        else numpy.
+
+    Returns
+    -------
+    str
+        The previous setting.
+
+    Examples
+    --------
+    >>> previous = set_lookup_backend("numpy")
+    >>> lookup_backend()
+    'numpy'
+    >>> _ = set_lookup_backend(previous)
+    """
+    global _backend_setting
+    if backend not in LOOKUP_BACKENDS:
+        raise ValueError(f"backend must be one of {LOOKUP_BACKENDS}; got {backend!r}")
+    if backend == "numba" and not numba_available():
+        raise ImportError("the numba look-up backend needs numba: pip install 'glove_estimators[fast]'")
+    previous, _backend_setting = _backend_setting, backend
+    return previous
+
+
+def lookup_backend() -> str:
+    """The kernel :func:`lut_lookup` runs on long inputs: ``"numba"`` or ``"numpy"``."""
+    if _backend_setting == "auto":
+        return "numba" if numba_available() else "numpy"
+    return _backend_setting
+
+
+_backend_setting = "auto"
+try:
+    set_lookup_backend(os.environ.get("GLOVE_ESTIMATORS_LOOKUP_BACKEND", "auto"))
+except (ValueError, ImportError) as error:  # a bad environment must not break the import
+    warnings.warn(f"GLOVE_ESTIMATORS_LOOKUP_BACKEND ignored: {error}", RuntimeWarning, stacklevel=1)
 
 
 def lut_lookup_point(coefficients, shape, domain, s_left: float, s_right: float, out_of_domain="clamp") -> float:
