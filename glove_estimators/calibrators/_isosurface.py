@@ -283,12 +283,12 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
     def _transform_rows(self, X, out):
         """A few frames (a live stream) in Python floats: the same numbers, without numpy's per-call cost."""
         shape = self.luts_.shape[1:]
+        sensors = list(zip(self.columns_.tolist(), self.neighbour_columns_.tolist(), self.domains_.tolist(),
+                           self.gains_.tolist(), self.lut_coefficients_, strict=True))
         for row, values in enumerate(X.tolist()):
-            for k, position in enumerate(self.columns_):
-                left, right = self.neighbour_columns_[k]
-                s0 = lut_lookup_point(self.lut_coefficients_[k], shape, self.domains_[k], values[left],
-                                      values[right], self.out_of_domain)
-                out[row, position] = (s0 - values[position]) * self.gains_[k]
+            for position, (left, right), domain, gain, coefficients in sensors:
+                s0 = lut_lookup_point(coefficients, shape, domain, values[left], values[right], self.out_of_domain)
+                out[row, position] = (s0 - values[position]) * gain
 
     def count_out_of_domain(self, X) -> dict[str, int]:
         """How many samples of ``X`` fall outside each sensor's LUT domain.

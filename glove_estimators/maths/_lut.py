@@ -379,7 +379,7 @@ def lut_lookup_point(coefficients, shape, domain, s_left: float, s_right: float,
     >>> lut_lookup_point(bilinear_coefficients(lut), lut.shape, [0, 1, 0, 1], 0.25, 0.5)
     1.0
     """
-    lo_left, hi_left, lo_right, hi_right = (float(v) for v in domain)
+    lo_left, hi_left, lo_right, hi_right = domain.tolist() if isinstance(domain, np.ndarray) else map(float, domain)
     n_left, n_right = shape
     s_left, s_right = float(s_left), float(s_right)
     if s_left != s_left or s_right != s_right:
@@ -388,15 +388,17 @@ def lut_lookup_point(coefficients, shape, domain, s_left: float, s_right: float,
         return math.nan
     t = (s_left - lo_left) * ((n_left - 1) / (hi_left - lo_left))
     u = (s_right - lo_right) * ((n_right - 1) / (hi_right - lo_right))
-    if out_of_domain != "extrapolate":
-        t = min(max(t, 0.0), n_left - 1.0)
-        u = min(max(u, 0.0), n_right - 1.0)
-    cell_left = min(max(math.floor(t), 0), n_left - 2)
-    cell_right = min(max(math.floor(u), 0), n_right - 2)
+    if out_of_domain != "extrapolate":  # np.clip's results, -0.0 -> 0.0 included
+        t = t if t > 0.0 else 0.0
+        t = t if t < n_left - 1 else n_left - 1.0
+        u = u if u > 0.0 else 0.0
+        u = u if u < n_right - 1 else n_right - 1.0
+    # floor(t) clipped to the cells, without overflow on an infinite t
+    cell_left = 0 if t < 1.0 else n_left - 2 if t >= n_left - 2 else int(t)
+    cell_right = 0 if u < 1.0 else n_right - 2 if u >= n_right - 2 else int(u)
     t -= cell_left
     u -= cell_right
-    cell = cell_left * (n_right - 1) + cell_right
-    twist, along_right, along_left, corner = (float(row[cell]) for row in coefficients)
+    twist, along_right, along_left, corner = coefficients[:, cell_left * (n_right - 1) + cell_right].tolist()
     return ((twist * t + along_right) * u + along_left * t) + corner
 
 

@@ -8,8 +8,8 @@ from hypothesis.extra.numpy import arrays
 
 from glove_estimators import comparison_pipelines, simulate_session
 from glove_estimators.maths import (
-    LOOKUP_BACKENDS, OUT_OF_DOMAIN_MODES, bilinear_coefficients, lookup_backend, lut_lookup, numba_available,
-    set_lookup_backend,
+    LOOKUP_BACKENDS, OUT_OF_DOMAIN_MODES, bilinear_coefficients, lookup_backend, lut_lookup, lut_lookup_point,
+    numba_available, set_lookup_backend,
 )
 from glove_estimators.maths import _lut
 
@@ -167,3 +167,15 @@ def test_short_inputs_stay_on_numpy(monkeypatch):
         assert len(calls) == 1
     finally:
         set_lookup_backend(previous)
+
+
+@pytest.mark.parametrize("mode", OUT_OF_DOMAIN_MODES)
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_point_lookup_gives_the_vector_bits(mode, dtype):
+    """The per-frame Python path on the same awkward readings (infinities and -0.0 included)."""
+    left, right = awkward_readings(np.random.default_rng(4), 2000, DOMAIN, dtype)
+    coefficients = bilinear_coefficients(LUT)
+    vector = lookup_with("numpy", LUT, DOMAIN, left, right, mode)
+    points = np.array([lut_lookup_point(coefficients, LUT.shape, DOMAIN, a, b, mode)
+                       for a, b in zip(left.tolist(), right.tolist())])
+    assert_same_bits(points, vector)
