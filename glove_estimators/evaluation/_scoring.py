@@ -184,6 +184,7 @@ def _named_scorers():
     return scorers
 
 
+#: Our scorers by their ``neg_*`` name (see :func:`get_scorer`).
 SCORERS = _named_scorers()
 
 

@@ -195,10 +195,14 @@ def _dg5_16_sensors() -> tuple[Sensor, ...]:
     )
 
 
+#: The 18-sensor CyberGlove: the 22-sensor list without the four DIJ sensors.
 CYBERGLOVE_18 = GloveLayout("cyberglove_18", "CyberGlove I/II, 18 sensors", _cyberglove_sensors(False))
+#: The 22-sensor CyberGlove, in the column order of DESIGN.md section 3.
 CYBERGLOVE_22 = GloveLayout("cyberglove_22", "CyberGlove I/II, 22 sensors", _cyberglove_sensors(True))
+#: The 5DT Data Glove 16, in its channel order; 12-bit counts.
 DG5_16 = GloveLayout("5dt_16", "5DT Data Glove 16", _dg5_16_sensors(), count_range=(0, 4095))
 
+#: Every built-in layout by name.
 LAYOUTS: dict[str, GloveLayout] = {lay.name: lay for lay in (CYBERGLOVE_18, CYBERGLOVE_22, DG5_16)}
 
 
