@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import errno
 import fcntl
+import functools
+import multiprocessing
 import os
 import select
 import socket
@@ -414,6 +416,40 @@ class _Outgoing:
     deliver: bool | None = None  # decided when its first byte goes out
 
 
+# ------------------------------------------------------------ child process
+def _forwarded(method):
+    """Run ``method`` in the child process when the emulator runs in one, else here."""
+
+    @functools.wraps(method)
+    def forward(self, *args):
+        if self._child is not None:
+            return self._call_child(method.__name__, args)
+        return method(self, *args)
+
+    return forward
+
+
+def _serve_in_child(settings: dict, transport: tuple, connection) -> None:
+    """The child process of ``start(process=True)``: an emulator that obeys its parent."""
+    emulator = GloveEmulator(**settings)
+    kind, *where = transport
+    connection.send(emulator.start() if kind == "pty" else emulator.start_socket(*where))
+    while True:
+        try:
+            name, args = connection.recv()
+        except EOFError:  # the parent is gone
+            name, args = "stop", ()
+        if name == "stop":
+            emulator.stop()
+            return
+        try:
+            found = getattr(emulator, name)
+            reply = ("ok", found(*args) if callable(found) else found)
+        except Exception as exc:  # the parent re-raises it
+            reply = ("error", exc)
+        connection.send(reply)
+
+
 # ----------------------------------------------------------------- emulator
 class GloveEmulator:
     """Emulate a CyberGlove II (18 or 22 sensors) or a 5DT Data Glove 16 on a real serial line.
@@ -421,7 +457,8 @@ class GloveEmulator:
     The emulator runs in a thread on the master side of a pseudo-terminal
     (``os.openpty``); any serial reader, including :class:`CyberGloveSource`,
     opens the slave path :attr:`url`. :meth:`start_socket` serves
-    ``socket://`` on loopback instead, for systems without ptys.
+    ``socket://`` on loopback instead, for systems without ptys. Either runs
+    in a child process with ``process=True``, out of the reader's way.
 
     Parameters
     ----------
@@ -463,6 +500,9 @@ class GloveEmulator:
         Samples taken so far; a sample's sequence number is its position.
     bytes_written, bytes_overrun : int
         Bytes delivered to the reader, and bytes lost to overruns.
+    record_end_times : dict of int to float
+        With ``trace=True``, when each record's last byte was written
+        (``time.monotonic()``, one clock for all processes on Linux).
 
     Notes
     -----
@@ -529,13 +569,18 @@ class GloveEmulator:
         self._queue: deque[_Outgoing] = deque()
         self._backlog = b""
         self._line_time = 0.0
-        self.fault_log: list[FaultEvent] = []
-        self.sequences_issued = 0
-        self.bytes_written = 0
-        self.bytes_overrun = 0
+        self._fault_log: list[FaultEvent] = []
+        self._sequences_issued = 0
+        self._bytes_written = 0
+        self._bytes_overrun = 0
         self.trace = bool(trace)
-        self.record_end_times: dict[int, float] = {}
+        self._record_end_times: dict[int, float] = {}
         self.url: str | None = None
+        self._child = None
+        self._child_lock = threading.Lock()
+        self._settings = dict(layout=self.layout, frames=self._frames, rate_hz=rate_hz, time_scale=time_scale,
+                              faults=self.faults, seed=seed, receive_buffer=receive_buffer,
+                              info_interval=info_interval, trace=trace)
 
     # ------------------------------------------------------------ setup
     def _check_frames(self, frames) -> np.ndarray:
@@ -553,17 +598,47 @@ class GloveEmulator:
                              f"frames hold {frames.min():g}..{frames.max():g}")
         return frames.astype(np.int64)
 
-    def start(self) -> str:
-        """Open a pseudo-terminal, start emulating on it, and return the slave path."""
-        return self._start(_PtyLink())
+    def start(self, process: bool = False) -> str:
+        """Open a pseudo-terminal, start emulating on it, and return the slave path.
 
-    def start_socket(self, host: str = "127.0.0.1", port: int = 0) -> str:
+        With ``process=True`` the emulator runs in a child process instead of a
+        thread, so that it does not share the reader's interpreter lock. Its
+        controls and logs work the same; it takes a second or so to start.
+        """
+        return self._start_child(("pty",)) if process else self._start(_PtyLink())
+
+    def start_socket(self, host: str = "127.0.0.1", port: int = 0, process: bool = False) -> str:
         """Serve on a loopback TCP port instead and return the ``socket://`` URL."""
+        if process:
+            return self._start_child(("socket", host, port))
         return self._start(_SocketLink(host, port))
 
-    def _start(self, link) -> str:
-        if self._thread is not None:
+    def _start_child(self, transport: tuple) -> str:
+        self._refuse_second_start()
+        # spawn, not fork: a forked copy of a threaded process can inherit held locks
+        context = multiprocessing.get_context("spawn")
+        self._connection, child_end = context.Pipe()
+        self._child = context.Process(target=_serve_in_child, args=(self._settings, transport, child_end),
+                                      name="GloveEmulator", daemon=True)
+        self._child.start()
+        child_end.close()
+        self.url = self._connection.recv()
+        return self.url
+
+    def _call_child(self, name: str, args: tuple):
+        with self._child_lock:
+            self._connection.send((name, args))
+            outcome, value = self._connection.recv()
+        if outcome == "error":
+            raise value
+        return value
+
+    def _refuse_second_start(self) -> None:
+        if self._thread is not None or self._child is not None:
             raise RuntimeError("the emulator is already running")
+
+    def _start(self, link) -> str:
+        self._refuse_second_start()
         self._link = link
         self.url = link.url
         now = time.monotonic()
@@ -575,12 +650,21 @@ class GloveEmulator:
 
     def stop(self) -> None:
         """Stop emulating and close the line."""
+        if self._child is not None:
+            try:
+                with self._child_lock:
+                    self._connection.send(("stop", ()))
+            except (BrokenPipeError, OSError):
+                pass  # the child has already gone
+            self._child.join(timeout=5)
+            self._connection.close()
+            return
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=5)
 
     def __enter__(self) -> GloveEmulator:
-        if self._thread is None:
+        if self._thread is None and self._child is None:
             self.start()
         return self
 
@@ -588,17 +672,20 @@ class GloveEmulator:
         self.stop()
 
     # --------------------------------------------------------- controls
+    @_forwarded
     def set_frames(self, frames) -> None:
         """Send these frames from now on, from their first row."""
         checked = self._check_frames(frames)
         with self._lock:
             self._frames, self._frame_position = checked, 0
 
+    @_forwarded
     def stall(self, seconds: float) -> None:
         """Freeze the glove for ``seconds`` (wall clock): no samples, no replies."""
         with self._lock:
             self._stall_until = time.monotonic() + seconds
 
+    @_forwarded
     def hang_up(self) -> None:
         """Close the line as a pulled cable would, and wait until it is closed."""
         if self._thread is None:
@@ -606,10 +693,12 @@ class GloveEmulator:
         self._hang_up_requested = True
         self._closed.wait(timeout=5)
 
+    @_forwarded
     def unplug(self) -> None:
         """Unplug the sensor glove from its box: ``G`` and ``S`` answer ``eg`` (CyberGlove)."""
         self._set_plugged(False)
 
+    @_forwarded
     def plug_in(self) -> None:
         """Plug the sensor glove back in."""
         self._set_plugged(True)
@@ -621,19 +710,54 @@ class GloveEmulator:
             self._model.plugged_in = plugged_in
 
     @property
+    @_forwarded
     def streaming(self) -> bool:
         """Whether the glove is streaming."""
         return self._model.streaming
 
     @property
+    @_forwarded
     def period(self) -> float:
         """The sample period in simulated seconds."""
         return self._model.period
 
+    @property
+    @_forwarded
+    def fault_log(self) -> list[FaultEvent]:
+        """Every fault, overruns included, with the sequence number of the record it hit."""
+        with self._lock:
+            return list(self._fault_log)
+
+    @property
+    @_forwarded
+    def sequences_issued(self) -> int:
+        """Samples taken so far; a sample's sequence number is its position."""
+        return self._sequences_issued
+
+    @property
+    @_forwarded
+    def bytes_written(self) -> int:
+        """Bytes delivered to the reader."""
+        return self._bytes_written
+
+    @property
+    @_forwarded
+    def bytes_overrun(self) -> int:
+        """Bytes lost to overruns."""
+        return self._bytes_overrun
+
+    @property
+    @_forwarded
+    def record_end_times(self) -> dict[int, float]:
+        """With ``trace=True``: sequence number to the ``time.monotonic()`` its last byte was written."""
+        with self._lock:
+            return dict(self._record_end_times)
+
+    @_forwarded
     def damaged_sequences(self) -> set[int]:
         """Sequence numbers of the records that faults or overruns made a reader lose."""
         with self._lock:
-            return {event.sequence for event in self.fault_log if event.damaged}
+            return {event.sequence for event in self._fault_log if event.damaged}
 
     # ------------------------------------------------------------ engine
     def _run(self) -> None:
@@ -679,8 +803,8 @@ class GloveEmulator:
         return max(0.0, min(self._next_sample_at - now, _IDLE_WAIT)) if model.streaming else _IDLE_WAIT
 
     def _take_sample(self, lead: bytes, at: float) -> None:
-        sequence = self.sequences_issued
-        self.sequences_issued += 1
+        sequence = self._sequences_issued
+        self._sequences_issued += 1
         counts = self._frames[self._frame_position % len(self._frames)]
         self._frame_position += 1
         ticks = round((at - self._t0) * self.time_scale * 1e6)  # glove clock: simulated microseconds
@@ -697,12 +821,12 @@ class GloveEmulator:
                 index = int(self._rng.integers(1 if kind == "insert" else 0, len(record)))
                 byte = int(self._rng.integers(0, 256)) if kind == "insert" else -1
                 faulted = apply_framing_fault(record, kind, index, max(byte, 0))
-                self.fault_log.append(FaultEvent(sequence, kind, index, byte,
+                self._fault_log.append(FaultEvent(sequence, kind, index, byte,
                                                  damaged=not self._model.survives(record, faulted)))
                 return faulted
             draw -= rate
         if draw < faults.error_rate:
-            self.fault_log.append(FaultEvent(sequence, "error_reply"))
+            self._fault_log.append(FaultEvent(sequence, "error_reply"))
             return cyberglove.encode_error(lead.decode(), faults.error_code)
         return record
 
@@ -721,7 +845,7 @@ class GloveEmulator:
             # The transport refused bytes last time (a socket reader not reading): they go first.
             written = self._link.write(self._backlog)
             self._backlog = self._backlog[written:]
-            self.bytes_written += written
+            self._bytes_written += written
             if self._backlog:
                 return
         out = bytearray()
@@ -735,9 +859,9 @@ class GloveEmulator:
                     unread = self._link.unread()
                 item.deliver = unread is None or unread + len(out) + len(item.data) <= self.receive_buffer
                 if not item.deliver:
-                    self.bytes_overrun += len(item.data)
+                    self._bytes_overrun += len(item.data)
                     if item.sequence is not None:
-                        self.fault_log.append(FaultEvent(item.sequence, "overrun"))
+                        self._fault_log.append(FaultEvent(item.sequence, "overrun"))
             n_bytes = min(budget - sent, len(item.data) - item.sent)
             if item.deliver:
                 out += item.data[item.sent:item.sent + n_bytes]
@@ -751,7 +875,7 @@ class GloveEmulator:
         if out:
             written = self._link.write(bytes(out))
             self._backlog = bytes(out[written:])
-            self.bytes_written += written
+            self._bytes_written += written
         if self.trace and finished:
             written_at = time.monotonic()
-            self.record_end_times.update(dict.fromkeys(finished, written_at))
+            self._record_end_times.update(dict.fromkeys(finished, written_at))

@@ -74,6 +74,9 @@ class SourceCounters:
         its timestamp (CyberGlove streaming with ``timestamp=True``; else 0).
         Whole records lost on the line, as in an overrun, leave the framing
         intact: only a timestamp (or a sample counter) can show them.
+    peak_backlog : int
+        The most bytes one read found waiting: how near the reader came to
+        overrunning the port's receive buffer (4 KiB on many systems).
     """
 
     frames_received: int
@@ -83,6 +86,7 @@ class SourceCounters:
     glove_errors: int
     timeouts: int
     samples_missed: int = 0
+    peak_backlog: int = 0
 
 
 class _PortReader:
@@ -128,6 +132,7 @@ class _SerialSource:
         self._n_buffered = 0
         self._timeouts = 0
         self._samples_missed = 0
+        self._peak_backlog = 0
         self._closed = False
         self._streaming = False
         options = dict(baudrate=self._baudrate, bytesize=serial.EIGHTBITS, parity=serial.PARITY_NONE,
@@ -178,7 +183,7 @@ class _SerialSource:
         return SourceCounters(frames_received=parsed.records_ok, bytes_received=parsed.bytes_in,
                               bytes_dropped=parsed.bytes_dropped, records_dropped=parsed.records_dropped,
                               glove_errors=parsed.glove_errors, timeouts=self._timeouts,
-                              samples_missed=self._samples_missed)
+                              samples_missed=self._samples_missed, peak_backlog=self._peak_backlog)
 
     def read(self, n_frames: int, return_meta: bool = False):
         """Read exactly ``n_frames`` frames.
@@ -306,6 +311,7 @@ class _SerialSource:
         self._handle_events(time.monotonic())
         data = self._read_raw(wait)
         if data:
+            self._peak_backlog = max(self._peak_backlog, len(data))
             self._parser.receive_data(data)
             self._handle_events(time.monotonic())
 

@@ -19,14 +19,14 @@ def time_scale():
 
 @pytest.fixture
 def emulator():
-    """``emulator(layout, **options)`` starts a GloveEmulator on a pty (or ``socket=True``)."""
+    """``emulator(layout, socket=False, process=False, **options)`` starts a GloveEmulator on a pty."""
     started = []
 
-    def start(layout="cyberglove_22", socket=False, **options):
+    def start(layout="cyberglove_22", socket=False, process=False, **options):
         options.setdefault("time_scale", TIME_SCALE)
         glove = GloveEmulator(layout, **options)
         started.append(glove)
-        glove.start_socket() if socket else glove.start()
+        glove.start_socket(process=process) if socket else glove.start(process=process)
         return glove
 
     yield start

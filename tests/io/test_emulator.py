@@ -202,3 +202,28 @@ def test_apply_framing_fault_keeps_inserts_inside_the_record():
         apply_framing_fault(b"G1\0", "insert", 0, 5)
     with pytest.raises(ValueError, match="kind"):
         apply_framing_fault(b"G1\0", "flip", 1)
+
+
+def test_emulator_in_a_child_process_forwards_controls_and_logs(emulator):
+    faults = FaultConfig(drop_rate=0.05)
+    glove = emulator("cyberglove_18", frames=numbered_frames(10_000, "cyberglove_18"), process=True,
+                     faults=faults, seed=1, rate_hz=400)
+    with open_port(glove) as port:
+        parser = CyberGloveParser(18)
+        frames = [e for e in events_after(port, parser, b"S", 200) if isinstance(e, Frames)]
+        assert glove.streaming and glove.period == pytest.approx(1 / 400)
+        got = frame_numbers(np.concatenate([f.counts for f in frames]), "cyberglove_18")
+        span = set(range(got.min(), got.max() + 1))
+        assert span - set(got.tolist()) == glove.damaged_sequences() & span
+        assert all(event.kind == "drop" for event in glove.fault_log) and glove.sequences_issued > 200
+        glove.set_frames(np.full((3, 18), 77))
+        port.write(b"\x03")
+        time.sleep(0.05)
+        port.reset_input_buffer()
+        replies = events_after(port, CyberGloveParser(18), b"G" * 10, 3)  # a few may be damaged
+        assert len(replies) >= 3 and all((frame.counts == 77).all() for frame in replies)
+        with pytest.raises(ValueError, match="1..254"):
+            glove.set_frames(np.zeros((2, 18)))  # the child's error, raised here
+        glove.hang_up()
+        with pytest.raises(serial.SerialException):
+            port.read(10)
