@@ -297,6 +297,10 @@ class _SocketLink:
 _SAMPLE_NOW = object()
 
 
+def _is_letter(character: str) -> bool:
+    return character.isascii() and character.isalpha()
+
+
 class _CyberGloveModel:
     """What a CyberGlove II does with commands, and how it encodes a sample."""
 
@@ -333,7 +337,7 @@ class _CyberGloveModel:
                 continue
             n_arguments = cyberglove.COMMAND_ARGUMENT_LENGTHS.get(letter)
             if n_arguments is None:
-                out.append(cyberglove.encode_error(letter if letter.isalpha() else None, "?"))
+                out.append(cyberglove.encode_error(letter if _is_letter(letter) else None, "?"))
                 self._pending = self._pending[1:]
                 continue
             if len(self._pending) < 1 + n_arguments:
@@ -355,7 +359,7 @@ class _CyberGloveModel:
             replies = {"S": self.n_sensors, "R": int(self.right_handed), "i": self.info_text,
                        "V": "glove_estimators emulator 1.0"}
             if query not in replies:
-                return cyberglove.encode_error("?" + query, "?")
+                return cyberglove.encode_error("?" + query if _is_letter(query) else None, "?")
             return cyberglove.encode_query_reply(query, replies[query])
         if letter == "T":
             period = cyberglove.period_seconds(int.from_bytes(arguments[:2], "big"),
@@ -766,7 +770,7 @@ class GloveEmulator:
                 with self._lock:
                     wait = self._tick(time.monotonic())
                 select.select(self._link.wait_fds(), [], [], wait)
-        except (OSError, ValueError):
+        except OSError:
             pass  # the line went away under us; nothing left to emulate
         finally:
             self._link.close()

@@ -439,7 +439,8 @@ class CyberGloveSource(_SerialSource):
         Switch on the glove's timestamp field and status byte; they go to the
         metadata frame (``read(..., return_meta=True)``).
     timeout : float, default=1.0
-        Seconds to wait for a reply or a frame before retrying.
+        Seconds to wait for a reply or a frame before retrying; make it
+        longer than the sample period.
     retries : int, default=2
         Retries (command resent, stream restarted) before :class:`GloveTimeout`.
     serial_options : dict, optional
@@ -489,8 +490,8 @@ class CyberGloveSource(_SerialSource):
     (``counters.samples_missed``).
 
     The source is a context manager; closing it stops the stream and releases
-    the port, also after an error. Use one source per glove; two gloves are
-    two sources.
+    the port, also after an error. Use one source per glove, from one thread;
+    two gloves are two sources.
 
     Examples
     --------

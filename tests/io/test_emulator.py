@@ -227,3 +227,11 @@ def test_emulator_in_a_child_process_forwards_controls_and_logs(emulator):
         glove.hang_up()
         with pytest.raises(serial.SerialException):
             port.read(10)
+
+
+def test_garbage_commands_get_bare_error_replies(emulator):
+    glove = emulator("cyberglove_18")
+    with open_port(glove) as port:
+        events = events_after(port, CyberGloveParser(18), b"\xc8?\xe9\r", 3)
+        assert events == [GloveErrorReply(None, "?")] * 3
+        assert events_after(port, CyberGloveParser(18), b"?S", 1) == [QueryReply("S", 18)]  # still alive

@@ -158,7 +158,7 @@ def _runs(y):
 
 def test_a_simulated_session_recorded_over_the_serial_line_fits(emulator):
     simulation = pytest.importorskip("glove_estimators.simulation")
-    from glove_estimators.calibrators import LinearAbductionCalibrator, LinearFlexCalibrator, make_calibration_pipeline
+    from glove_estimators.calibrators import comparison_pipelines
 
     X_sim, y_sim = simulation.simulate_session("cyberglove_22", seed=1, n_repetitions=1)
     sensors = list(X_sim.columns)
@@ -181,9 +181,13 @@ def test_a_simulated_session_recorded_over_the_serial_line_fits(emulator):
         played = np.rint(frames_of[id(step)].to_numpy())
         assert (recorded[:, None, :] == played[None, :, :]).all(axis=2).any(axis=1).all()
         position += step.n_frames
-    pipeline = make_calibration_pipeline(LinearFlexCalibrator(), LinearAbductionCalibrator()).fit(X, y)
-    angles = pipeline.transform(X)
-    assert list(angles.columns) == sensors and np.isfinite(angles.to_numpy()).all()
-    live = LiveCalibrator(pipeline)
-    np.testing.assert_array_equal(live.transform_frames(X.to_numpy()[:50]), angles.to_numpy()[:50])
-    assert np.array_equal(live.transform_frame(X.to_numpy()[7]), pipeline.transform(X.iloc[7:8]).to_numpy()[0])
+    # The recording is ready for fit; the live path gives the fitted pipelines' numbers, bit for bit.
+    for name in ("linear", "isosurface"):
+        pipeline = comparison_pipelines()[name].fit(X, y)
+        angles = pipeline.transform(X)
+        assert list(angles.columns) == sensors and np.isfinite(angles.to_numpy()).all()
+        live = LiveCalibrator(pipeline)
+        np.testing.assert_array_equal(live.transform_frames(X.to_numpy()[:200]), angles.to_numpy()[:200])
+        for row in range(0, 200, 23):
+            assert np.array_equal(live.transform_frame(X.to_numpy()[row]),
+                                  pipeline.transform(X.iloc[row:row + 1]).to_numpy()[0])

@@ -360,43 +360,47 @@ class CyberGloveParser(RecordParser):
     -----
     The record has no checksum: a sensor byte changed into another non-zero
     value cannot be detected, and is handed out as sent. Only framing faults
-    (an inserted, dropped or duplicated byte; DESIGN.md section 4) can be, and
-    only from the record's length and its NUL. The parser therefore accepts a
-    data record only where
+    (an inserted, dropped or duplicated byte; DESIGN.md section 4) can be
+    detected, and only from the record's length and its NUL. The parser
+    therefore accepts a data record only where
 
     1. it starts right after a NUL (or at the start of a synced stream);
     2. it is led by ``G`` or ``S``;
-    3. exactly ``record_length - 2`` bytes follow, none of them NUL (sensor
-       bytes in 1..254), and then a NUL.
+    3. exactly ``record_length - 2`` bytes follow, none of them NUL, the
+       sensor bytes in 1..254, and then a NUL.
 
     The bytes between two NULs are one *segment*. A segment that is not a
-    record, reply or echo is dropped whole, and the next segment is tried.
-    One exception recovers a record after a lost terminator: a segment led by
-    ``G``/``S`` whose length is a multiple of ``record_length - 1`` is records
-    run together, and its last ``record_length - 1`` bytes are accepted if
-    they pass the test above.
+    record, reply or echo is dropped whole, and the next segment is tried. One
+    exception recovers the record after a lost terminator: a segment led by
+    ``G``/``S`` whose length is a multiple of ``record_length - 1`` is
+    records run together, and its last ``record_length - 1`` bytes are
+    accepted if they pass the test above.
 
-    This is safe under the fault model, at most one framing fault per record.
-    A segment that starts after a genuine terminator is exactly the next
-    record when that record is intact; any single insertion, drop or
-    duplication inside it changes the segment's length by one (or splits it at
-    an inserted NUL), so it fails rule 3. A segment that starts after an
-    inserted NUL ends at its own record's terminator and is too short. In a
-    run-together segment only records that lost their terminator (and nothing
-    else) come before the last, so its length is a multiple of
-    ``record_length - 1`` only when the last record is intact. Only the
-    segment boundaries are trusted, never a position found by searching for a
-    lead byte: an inserted byte makes the segment one byte long, and its last
-    ``record_length - 1`` bytes, which can start with a sensor byte that
-    happens to equal ``G``, are a shifted record that must not be accepted.
-    The one fault that leaves a record recoverable is a doubled NUL at its end
-    (:func:`record_survives`). A record is handed out as soon as its NUL
-    arrives; no look-ahead is needed.
+    Why this is safe under the fault model (at most one framing fault per
+    record):
 
-    Loss that is not a framing fault, such as a UART overrun dropping a run
-    of bytes whose length is a whole number of records, can join the head of
-    one record to the tail of another in a well-formed record. Length framing
-    cannot detect that.
+    - A segment that starts after a genuine terminator is exactly the next
+      record when that record is intact. One insertion, drop or duplication
+      inside it changes the segment's length by one (or, for an inserted NUL,
+      splits it into two shorter segments), so it fails rule 3.
+    - A segment that starts after an inserted NUL ends at its own record's
+      terminator, and is too short.
+    - In a run-together segment, every record before the last lost its
+      terminator and nothing else, so the segment's length is a multiple of
+      ``record_length - 1`` only when the last record is intact.
+
+    Only segment boundaries are trusted, never a position found by searching
+    for a lead byte: a record with an inserted byte is one byte too long, and
+    its last ``record_length - 1`` bytes, which start with the record's first
+    sensor byte, form a shifted but plausible record whenever that byte
+    happens to equal ``G`` or ``S``. The one fault that leaves a record
+    recoverable is a doubled NUL at its end (:func:`record_survives`). A
+    record is handed out as soon as its NUL arrives: no look-ahead is needed,
+    so the rule adds no latency.
+
+    Loss outside the fault model can defeat length framing: a UART overrun
+    that drops a run of bytes whose length is a whole number of records joins
+    the head of one record to the tail of another in a well-formed record.
 
     Examples
     --------
