@@ -28,23 +28,71 @@ def median_time(function, repeats=7, warmup=1) -> float:
     return statistics.median(times)
 
 
+def compare_times(candidates: dict, repeats=7, warmup=1) -> dict:
+    """Median wall time of each candidate, timed in turn within every repeat.
+
+    On a shared machine the load drifts; interleaving makes every candidate
+    see the same drift, so their ratios hold even when the absolute times move.
+    """
+    for function in candidates.values():
+        for _ in range(warmup):
+            function()
+    times = {name: [] for name in candidates}
+    for _ in range(repeats):
+        for name, function in candidates.items():
+            start = time.perf_counter()
+            function()
+            times[name].append(time.perf_counter() - start)
+    return {name: statistics.median(values) for name, values in times.items()}
+
+
 def machine() -> dict:
     """What the numbers were measured on."""
     import scipy
     import sklearn
 
+    from glove_estimators.maths import lookup_backend, numba_available
+
     try:
         from threadpoolctl import threadpool_info
 
-        blas = ", ".join(sorted({f"{i['internal_api']} {i.get('version', '')}".strip() for i in threadpool_info()}))
+        blas = ", ".join(sorted({" ".join(str(i[key]) for key in ("internal_api", "version", "architecture")
+                                          if i.get(key)) for i in threadpool_info()}))
     except ImportError:  # pragma: no cover
         blas = "unknown"
+    numba = "not installed"
+    if numba_available():
+        import numba as numba_module
+
+        numba = numba_module.__version__
     return {
-        "python": platform.python_version(), "machine": platform.machine(), "cpus": os.cpu_count(),
-        "processor": platform.processor() or "unknown", "numpy": np.__version__, "scipy": scipy.__version__,
-        "pandas": pd.__version__, "scikit-learn": sklearn.__version__, "blas": blas,
+        "processor": _cpu_model(), "machine": platform.machine(), "cpus": os.cpu_count(),
+        "memory": _memory(), "os": platform.platform(), "python": platform.python_version(),
+        "numpy": np.__version__, "scipy": scipy.__version__, "pandas": pd.__version__,
+        "scikit-learn": sklearn.__version__, "numba": numba, "look-up backend": lookup_backend(),
+        "blas": blas or "none loaded",
         "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE", "unset"),
+        "OPENBLAS_L2_SIZE": os.environ.get("OPENBLAS_L2_SIZE", "unset"),
+        "load average at start": " ".join(f"{v:.2f}" for v in os.getloadavg()),
     }
+
+
+def _cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo") as info:
+            for line in info:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:  # pragma: no cover - not Linux
+        pass
+    return platform.processor() or "unknown"
+
+
+def _memory() -> str:
+    try:
+        return f"{os.sysconf('SC_PAGE_SIZE') * os.sysconf('SC_PHYS_PAGES') / 2**30:.0f} GiB"
+    except (ValueError, OSError, AttributeError):  # pragma: no cover
+        return "unknown"
 
 
 @lru_cache(maxsize=None)
@@ -54,13 +102,28 @@ def session(n_repetitions=5, seed=0):
     return simulate_session(seed=seed, n_repetitions=n_repetitions)
 
 
+def training_part(X, y):
+    """The learned motions: the wedge trajectories stay unlearned, as in the paper's section 6."""
+    train = ~y["motion"].str.startswith("wedge").to_numpy()
+    return X[train], y[train]
+
+
 @lru_cache(maxsize=None)
 def fitted_pipelines(lut_resolution=64):
     from glove_estimators import comparison_pipelines
 
-    X, y = session()
-    train = ~y["motion"].str.startswith("wedge").to_numpy()
-    return {name: pipe.fit(X[train], y[train]) for name, pipe in comparison_pipelines(lut_resolution).items()}
+    X, y = training_part(*session())
+    return {name: pipe.fit(X, y) for name, pipe in comparison_pipelines(lut_resolution).items()}
+
+
+@lru_cache(maxsize=None)
+def fitted_isosurface(lut_resolution=64, n_arc_samples=16, n_parabola_samples=9):
+    """The isosurface calibrator alone; the defaults are the library's, larger samples make a denser surface."""
+    from glove_estimators import IsosurfaceAbductionCalibrator
+
+    calibrator = IsosurfaceAbductionCalibrator(lut_resolution=lut_resolution, n_arc_samples=n_arc_samples,
+                                               n_parabola_samples=n_parabola_samples)
+    return calibrator.fit(*training_part(*session()))
 
 
 def tiled(frame: pd.DataFrame, n_rows: int) -> pd.DataFrame:

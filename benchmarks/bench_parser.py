@@ -25,6 +25,15 @@ def cyberglove_log(n_frames, n_sensors=22, timestamp=False, status=False, fault_
     return _with_faults(clean, record_length(n_sensors, timestamp, status), fault_rate, rng)
 
 
+def captured_session_log(n_frames, timestamp=False, status=False):
+    """The simulated calibration session's counts, repeated to n_frames, as the glove streams them."""
+    from _harness import session, tiled
+
+    counts = tiled(session()[0], n_frames).to_numpy().astype(np.uint8)
+    ticks = np.arange(n_frames) * 10_000 if timestamp else None
+    return encode_records(counts, timestamps=ticks, status=1 if status else None), counts
+
+
 def dg5_log(n_frames, fault_rate=0.0, seed=0):
     rng = np.random.default_rng(seed)
     return _with_faults(encode_packets(rng.integers(0, 4096, (n_frames, 16))), 36, fault_rate, rng)
