@@ -303,7 +303,10 @@ _kernels = {"numpy": _numpy_lookup, "numba": _numba_lookup}
 
 def numba_available() -> bool:
     """Whether numba (the ``fast`` extra) can be imported, without importing it."""
-    return importlib.util.find_spec("numba") is not None
+    try:
+        return importlib.util.find_spec("numba") is not None
+    except (ImportError, ValueError):  # a broken or blocked install
+        return False
 
 
 def set_lookup_backend(backend: str) -> str:
