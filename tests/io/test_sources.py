@@ -30,6 +30,23 @@ def test_handshake_picks_the_layout(emulator, layout):
         assert source.query("V").startswith("glove_estimators emulator")
 
 
+def test_line_settings_come_from_the_protocol_and_close_stops_the_stream(emulator):
+    glove = emulator("cyberglove_18")
+    with CyberGloveSource(glove.url) as source:
+        port = source._port
+        assert (port.baudrate, port.bytesize, port.parity, port.stopbits) == (115200, 8, "N", 1)
+        assert not (port.xonxoff or port.rtscts)
+        source.read(1)
+        assert glove.streaming
+    deadline = time.monotonic() + 5
+    while glove.streaming and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert not glove.streaming  # ^C was sent on close
+    dg5_glove = emulator("5dt_16")
+    with DG5Source(dg5_glove.url) as source:
+        assert source._port.baudrate == 19200
+
+
 def test_layout_override(emulator):
     glove = emulator(CYBERGLOVE_22.with_handedness("left"))
     with CyberGloveSource(glove.url, layout="cyberglove_22") as source:
