@@ -146,7 +146,9 @@ def slopes(scaling: pd.DataFrame) -> list[dict]:
         slope_all = bench_core.log_log_slope(scaling, series)
         slope_large = bench_core.log_log_slope(large, series)
         if by_resolution:
-            verdict = "independent of the resolution" if abs(slope_large) < 0.15 else "grows with the resolution"
+            spread = part["seconds"].max() / part["seconds"].min()
+            verdict = ("nearly independent of the resolution" if abs(slope_large) < 0.15 else
+                       "grows with the resolution") + f" (slowest / fastest = {spread:.2f})"
         else:
             verdict = "linear in N" if 0.85 <= slope_large <= 1.15 else (
                 "sub-linear (fixed costs still dominate)" if slope_large < 0.85 else "super-linear")
@@ -251,15 +253,22 @@ def report(results: dict, command: str, plot_name: str) -> str:
          "target": "≤ 2×", "kind": "hard", "status": status(memory["chunked_peak_vs_output"] <= 2)},
     ]
     scaling_rows = slopes(scaling)
-    n_linear = [r for r in scaling_rows if "resolution" not in r["series"]]
-    gates.append({"#": "6", "figure": "scaling: time against N (log-log slope, N ≥ 1e5)",
-                  "measured": ", ".join(f"{r['series']}: {r['slope (fitted range)']:.2f}" for r in n_linear),
-                  "absolute": "", "target": "state whether linear", "kind": "report",
-                  "status": "all linear in N" if all(r["verdict"] == "linear in N" for r in n_linear)
-                  else "see the scaling section"})
+    in_n = [r for r in scaling_rows if "resolution" not in r["series"] and "fit" not in r["series"]]
+    fit_rows = [r for r in scaling_rows if "fit" in r["series"]]
+    gates.append({"#": "6", "figure": "scaling: log-log slope of time against N from 10⁵ to 10⁷ (figures 1, 2, 5), "
+                                      "and of fit time against the session's training frames",
+                  "measured": ", ".join(f"{r['series']}: {r['slope (fitted range)']:.2f}" for r in in_n + fit_rows),
+                  "absolute": "", "target": "state whether linear in N", "kind": "report",
+                  "status": ("1, 2 and 5 linear in N" if all(r["verdict"] == "linear in N" for r in in_n)
+                             else "not all of 1, 2, 5 linear: see section 6")
+                  + "".join(f"; fit {r['verdict']}" for r in fit_rows)})
 
     lines = [
         "# Benchmarks",
+        "",
+        "Run them all with one command from the checkout: `benchmarks/run` (it prepares `.venv` with the `fast`,",
+        "`plot` and `test` extras, then runs `benchmarks/run_all.py`, which rewrites this file,",
+        "`benchmarks/scaling.png` and `benchmarks/results.json`; a few minutes on this machine).",
         "",
         f"Written by `{command}` on {results['started']} (finished {results['finished']}). Every ratio compares two",
         "measurements taken in the same run, interleaved repeat by repeat on the same data; each time is the median",
@@ -480,12 +489,12 @@ def choices_section(lookup, transform, cold):
         "  the `fast` extra asks for speed, and the answers are identical, so nothing else changes.",
         "- **numpy stays the default dependency set**: numba and llvmlite are a large install that lags new",
         "  Python and numpy releases, and the library must work wherever numpy does.",
-        "- **Short inputs stay on numpy** (fewer than 1,024 readings): a fit, a grid-search fold's small",
-        "  look-ups and a live frame never pay numba's import "
+        "- **Short inputs stay on numpy** (fewer than 1,024 readings): a fit's look-ups and a few live",
+        "  frames never pay numba's import "
         + f"(first long look-up of a process: {cold.get('numba', float('nan')) * 1e3:.0f} ms with numba against "
         + f"{cold['numpy'] * 1e3:.0f} ms with numpy). The single-frame path uses plain Python floats either way.",
         "- `set_lookup_backend(\"numpy\")` or the environment variable `GLOVE_ESTIMATORS_LOOKUP_BACKEND=numpy`",
-        "  forces the fallback, e.g. where numba's on-disk cache cannot be written.",
+        "  forces the fallback, e.g. to compare the two or where numba is installed for something else.",
         "",
     ]
     return lines
@@ -495,6 +504,8 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--quick", action="store_true", help="small sizes: checks the script, measures nothing")
     parser.add_argument("--output", type=Path, default=HERE.parent / "BENCHMARKS.md")
+    parser.add_argument("--from-results", type=Path, metavar="JSON",
+                        help="rewrite the report and the plot from a saved results.json, measuring nothing")
     args = parser.parse_args(argv)
     sizes = QUICK if args.quick else FULL
     output = args.output.resolve()
@@ -504,7 +515,7 @@ def main(argv=None):
     def log(message):
         print(f"[{time.perf_counter() - started:6.0f} s] {message}", flush=True)
 
-    results = run(sizes, log)
+    results = json.loads(args.from_results.read_text()) if args.from_results else run(sizes, log)
     scaling = pd.DataFrame(results["scaling"])
     plot(scaling, plot_path)
     command = "benchmarks/run" + (" --quick" if args.quick else "")
