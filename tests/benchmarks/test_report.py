@@ -1,0 +1,70 @@
+"""The benchmark report follows its measurements: statuses, the LinearND arithmetic, the plot (no timing here)."""
+
+import copy
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
+sys.path.insert(0, str(BENCHMARKS))
+run_all = pytest.importorskip("run_all")
+
+
+@pytest.fixture(scope="module")
+def results():
+    return json.loads((BENCHMARKS / "results.json").read_text())
+
+
+def target_rows(report):
+    rows = {}
+    section = report.split("## Targets", 1)[1].split("\n## ", 1)[0]
+    for line in section.splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if len(cells) == 7 and cells[0] not in ("#", "---"):
+            rows[cells[1]] = cells
+    return rows
+
+
+def test_the_committed_report_is_the_committed_results(results):
+    written = (BENCHMARKS.parent / "BENCHMARKS.md").read_text()
+    assert run_all.report(results, "benchmarks/run", "benchmarks/scaling.png") == written
+
+
+def test_every_target_of_the_issue_has_a_row(results):
+    rows = target_rows(run_all.report(results, "benchmarks/run", "scaling.png"))
+    targets = sorted(cells[4] for cells in rows.values())
+    assert targets == sorted(["≥ 100×", "≥ 3×", "≥ 50%", "≤ 8×", "≥ 0.5", "≥ 25×", "≤ 1%", "≤ 10%", "≥ 2000×",
+                              "≤ 2×", "state whether linear in N"])
+
+
+@pytest.mark.parametrize("key, value, target", [
+    (("lookup", 0, "vs_regulargrid"), 2.9, "≥ 3×"),
+    (("transform", "isosurface_speed_vs_linear"), 0.49, "≥ 0.5"),
+    (("parser", "vs_wire"), 1999.0, "≥ 2000×"),
+    (("memory", "chunked_peak_vs_output"), 2.01, "≤ 2×"),
+])
+def test_a_missed_target_says_so(results, key, value, target):
+    changed = copy.deepcopy(results)
+    place = changed
+    for part in key[:-1]:
+        place = place[part]
+    place[key[-1]] = value
+    rows = {cells[4]: cells for cells in target_rows(run_all.report(changed, "x", "y.png")).values()}
+    assert rows[target][6] == "**not met**"
+
+
+def test_the_linearnd_ceiling_is_stated_from_the_bound(results):
+    report = run_all.report(results, "x", "y.png")
+    faithful = results["lookup"][0]
+    if faithful["vs_linearnd"] < 100:
+        assert "cannot be" in report
+        assert f"more than {faithful['linearnd_vs_bandwidth']:.0f}×" in report
+
+
+def test_the_plot_is_written(results, tmp_path):
+    import pandas as pd
+
+    run_all.plot(pd.DataFrame(results["scaling"]), tmp_path / "scaling.png")
+    assert (tmp_path / "scaling.png").stat().st_size > 10_000
