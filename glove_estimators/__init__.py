@@ -12,7 +12,10 @@ from .calibrators import (
     RegressionCalibrator, comparison_pipelines, make_calibration_pipeline, rezero, transform_in_chunks,
 )
 from .hand import CYBERGLOVE_18, CYBERGLOVE_22, DG5_16, GloveLayout, HandModel, Sensor, get_layout
-from .io import CyberGloveSource, DG5Source, GloveEmulator, LiveCalibrator, record_session, stream_calibrated
+from .io import (
+    CyberGloveSource, DG5Source, GloveDisconnected, GloveEmulator, GloveError, GloveNotPluggedIn, GloveTimeout,
+    LiveCalibrator, MotionStep, record_session, stream_calibrated,
+)
 from .recordings import (
     LabelError, Recording, RecordingError, check_labels, read_recording, read_vendor_log, write_recording,
 )
@@ -29,7 +32,8 @@ __all__ = [
     # hand and glove models
     "CYBERGLOVE_18", "CYBERGLOVE_22", "DG5_16", "GloveLayout", "HandModel", "Sensor", "get_layout",
     # serial I/O
-    "CyberGloveSource", "DG5Source", "GloveEmulator", "LiveCalibrator", "record_session", "stream_calibrated",
+    "CyberGloveSource", "DG5Source", "GloveDisconnected", "GloveEmulator", "GloveError", "GloveNotPluggedIn",
+    "GloveTimeout", "LiveCalibrator", "MotionStep", "record_session", "stream_calibrated",
     # recordings
     "LabelError", "Recording", "RecordingError", "check_labels", "read_recording", "read_vendor_log",
     "write_recording",
