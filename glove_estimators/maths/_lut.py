@@ -15,6 +15,7 @@ an estimator can be persisted with skops.
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import math
 import os
@@ -36,10 +37,11 @@ __all__ = ["OUT_OF_DOMAIN_MODES", "LOOKUP_BACKENDS", "lut_grid", "tabulate_surfa
 #: Accepted values of ``lut_lookup(..., out_of_domain=...)``.
 OUT_OF_DOMAIN_MODES = ("clamp", "extrapolate", "nan")
 
-# Queries per block in the nearest-hull search: bounds its (block, edges, 2) temporaries.
-_HULL_BLOCK = 2048
 #: Kernels of lut_lookup; see set_lookup_backend.
 LOOKUP_BACKENDS = ("auto", "numpy", "numba")
+
+# Queries per block in the nearest-hull search: bounds its (block, edges, 2) temporaries.
+_HULL_BLOCK = 2048
 # Below this many readings the numpy kernel runs whatever the backend: numba's import and
 # dispatch would cost more than they save.
 _COMPILED_FROM_READINGS = 1024
@@ -203,6 +205,12 @@ def lut_lookup(lut, domain, s_left, s_right, out_of_domain="clamp", coefficients
     ndarray of float64
         S0 at the readings, in their broadcast shape.
 
+    Notes
+    -----
+    From 1,024 readings on, the look-up runs on the backend of
+    :func:`set_lookup_backend`: numba's compiled kernel when the ``fast``
+    extra is installed, else numpy. Both give the same bits.
+
     Examples
     --------
     >>> lut = [[0.0, 1.0], [2.0, 3.0]]          # S0 = 2 s_left + s_right on [0, 1]^2
@@ -301,6 +309,7 @@ def _numba_lookup(coefficients, n_left, n_right, lo_left, hi_left, lo_right, hi_
 _kernels = {"numpy": _numpy_lookup, "numba": _numba_lookup}
 
 
+@functools.lru_cache(maxsize=1)  # asked on every long look-up; a search of sys.path is not free
 def numba_available() -> bool:
     """Whether numba (the ``fast`` extra) can be imported, without importing it."""
     try:
