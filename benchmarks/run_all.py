@@ -266,8 +266,8 @@ def report(results: dict, command: str, plot_name: str) -> str:
     lines = [
         "# Benchmarks",
         "",
-        "Run them all with one command from the checkout: `benchmarks/run` (it prepares `.venv` with the `fast`,",
-        "`plot` and `test` extras, then runs `benchmarks/run_all.py`, which rewrites this file,",
+        "Run them all with one command from the checkout: `benchmarks/run` (it prepares `.venv` with the `fast`",
+        "and `plot` extras, then runs `benchmarks/run_all.py`, which rewrites this file,",
         "`benchmarks/scaling.png` and `benchmarks/results.json`; a few minutes on this machine).",
         "",
         f"Written by `{command}` on {results['started']} (finished {results['finished']}). Every ratio compares two",
