@@ -251,8 +251,8 @@ def bench_scaling(sizes=(10**3, 10**4, 10**5, 10**6, 10**7), resolutions=(8, 16,
         repeats = 9 if n < 10**7 else 5
         for backend in backends():
             rows.append({"series": f"look-up ({backend})", "x": n, "seconds": median_time(
-                _with_backend(backend, lambda: lut_lookup(data["lut"], data["domain"], data["s_left"],
-                                                          data["s_right"], coefficients=data["coefficients"])),
+                _with_backend(backend, lambda data=data: lut_lookup(
+                    data["lut"], data["domain"], data["s_left"], data["s_right"], coefficients=data["coefficients"])),
                 repeats=repeats)})
         big = tiled(X, n)
         rows.append({"series": "isosurface pipeline transform", "x": n,

@@ -23,7 +23,7 @@ from sklearn.pipeline import make_pipeline
 from sklearn.utils.validation import check_is_fitted
 
 from glove_estimators import (
-    CalibrationError, IsosurfaceAbductionCalibrator, LabelError, LinearFlexCalibrator, get_layout,
+    CalibrationError, LabelError, LinearFlexCalibrator, get_layout,
 )
 from glove_estimators.hand import DEFAULT_LIMITS
 
