@@ -11,7 +11,7 @@ import pandas as pd
 
 from .._persistence import save
 from ..calibrators import comparison_pipelines
-from ..evaluation import RepetitionSplit, compare, paper_coupling_comparison
+from ..evaluation import RepetitionSplit, compare, paper_coupling_comparison, pooled_rmse
 from ..recordings import WEDGE_MOTIONS, write_recording
 from ._commands import fit_calibration, log
 from ._progress import ProgressBar
@@ -20,10 +20,8 @@ from ._record import guided_recording, open_glove, protocol_steps
 
 def summary_table(table: pd.DataFrame) -> pd.DataFrame:
     """RMSE and maximum error per method, pair and trajectory kind (zero / 25-degree wedge), pooled over motions."""
-    table = table.assign(kind=table["motion"].str.split("_").str[0],
-                         squared=table["rmse"] ** 2 * table["n"])
-    grouped = table.groupby(["kind", "pair", "method"])
-    summary = pd.DataFrame({"rmse": (grouped["squared"].sum() / grouped["n"].sum()) ** 0.5,
+    grouped = table.assign(kind=table["motion"].str.split("_").str[0]).groupby(["kind", "pair", "method"])
+    summary = pd.DataFrame({"rmse": grouped.apply(pooled_rmse, include_groups=False),
                             "max_error": grouped["max_error"].max()})
     return summary.unstack("method").round(2)
 
@@ -78,8 +76,7 @@ def run_demo(output_dir, seed=0, layout="cyberglove_22", n_repetitions=5, record
     pipeline, info = fit_calibration(X, y, "isosurface", cross_validate=False)
     # The comparison already cross-validated this pipeline: keep its pooled zero-abduction RMSE as the score.
     zero = table[(table["method"] == "isosurface") & table["motion"].str.startswith("zero")]
-    pooled = float(((zero["rmse"] ** 2 * zero["n"]).sum() / zero["n"].sum()) ** 0.5)
-    info.update(cv_score=-pooled, cv_scorer="neg_zero_abduction_rmse (pooled over the folds)",
+    info.update(cv_score=-pooled_rmse(zero), cv_scorer="neg_zero_abduction_rmse (pooled over the folds)",
                 glove_model=X.attrs.get("glove_model"), handedness=X.attrs.get("handedness"), source="demo")
     calibration = save(pipeline, output_dir / "calibration.skops", metadata=info)
     figures = _write_figures(pipeline, X, y, output_dir / "figures")

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from ..hand._layouts import FINGERS, PAIRS
+from ..hand._layouts import FINGERS, PAIR_SENSORS, PAIRS
 from ..hand._model import DEFAULT_LIMITS
 from ..io import CyberGloveSource, GloveEmulator, MotionStep
 from ..recordings import check_labels, write_recording
@@ -18,8 +18,6 @@ from ..simulation import GloveSimulator
 from ._commands import CommandError, log
 from ._progress import ProgressBar
 
-_PAIR_SENSOR = {"index_middle": "middle_index_abduction", "middle_ring": "ring_middle_abduction",
-                "ring_pinky": "pinky_ring_abduction"}
 #: A moving finger must sweep at least this fraction of the glove's count range.
 MIN_WORKSPACE_FRACTION = 0.2
 #: The finger asked to stay still may move at most this fraction of what the moving finger did.
@@ -61,13 +59,13 @@ def protocol_steps(n_repetitions=5, sample_rate_hz=100.0, wedge_deg=25.0, hold_s
     ``spread_deg`` gives the measured spread per pair, defaulting to the static
     constraints; ``motions`` restricts the list (the order is the protocol's).
     """
-    spread_deg = {**{pair: DEFAULT_LIMITS[_PAIR_SENSOR[pair]].high for pair in PAIRS}, **(spread_deg or {})}
+    spread_deg = {**{pair: DEFAULT_LIMITS[PAIR_SENSORS[pair]].high for pair in PAIRS}, **(spread_deg or {})}
     hold, motion = int(round(hold_s * sample_rate_hz)), int(round(motion_s * sample_rate_hz))
     flat = {name: 0.0 for name in DEFAULT_LIMITS}
     fist = {name: lim.high for name, lim in DEFAULT_LIMITS.items()
             if name.endswith(("_mpj", "_pij", "_dij", "thumb_ij")) or name == "palm_arch"}
-    fist.update({sensor: 0.0 for sensor in _PAIR_SENSOR.values()})
-    spread = {_PAIR_SENSOR[pair]: float(deg) for pair, deg in spread_deg.items()}
+    fist.update({sensor: 0.0 for sensor in PAIR_SENSORS.values()})
+    spread = {PAIR_SENSORS[pair]: float(deg) for pair, deg in spread_deg.items()}
     spread.update({f"{f}_mpj": 0.0 for f in FINGERS})
     steps = []
     for rep in range(n_repetitions):
@@ -78,7 +76,7 @@ def protocol_steps(n_repetitions=5, sample_rate_hz=100.0, wedge_deg=25.0, hold_s
             for kind, angle in (("zero", 0.0), ("wedge", float(wedge_deg))):
                 for side in ("left", "both", "right"):
                     steps.append(MotionStep(f"{kind}_{side}", motion, pair=pair, repetition=rep,
-                                            angles={_PAIR_SENSOR[pair]: angle}))
+                                            angles={PAIR_SENSORS[pair]: angle}))
         steps.append(MotionStep("abduct_sweep", motion, repetition=rep, angles={f"{f}_mpj": 0.0 for f in FINGERS}))
         steps += [MotionStep("hold_still", motion, finger=f, repetition=rep, angles={f"{f}_mpj": 0.0})
                   for f in FINGERS]

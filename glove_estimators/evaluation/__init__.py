@@ -7,7 +7,7 @@ from ._coupling import (
 from ._model_selection import CALIBRATION_MOTIONS, FoldError, RepetitionSplit, compare
 from ._scoring import (
     SCORERS, CalibrationScorer, abduction_errors, calibrated_frame, error_statistics, get_scorer,
-    get_scorer_names, make_scorers, reference_angles, signed_abduction_error,
+    get_scorer_names, make_scorers, pooled_rmse, reference_angles, signed_abduction_error,
 )
 
 __all__ = [
@@ -15,5 +15,5 @@ __all__ = [
     "paper_coupling_comparison", "sensor_workspace",
     "CALIBRATION_MOTIONS", "FoldError", "RepetitionSplit", "compare",
     "SCORERS", "CalibrationScorer", "abduction_errors", "calibrated_frame", "error_statistics", "get_scorer",
-    "get_scorer_names", "make_scorers", "reference_angles", "signed_abduction_error",
+    "get_scorer_names", "make_scorers", "pooled_rmse", "reference_angles", "signed_abduction_error",
 ]

@@ -5,11 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..hand._layouts import PAIRS, get_layout
+from ..hand._layouts import PAIR_SENSORS, PAIRS
 from ..hand._model import HandModel
 from ..recordings._labels import TRUE_PREFIX, WEDGE_MOTIONS, ZERO_MOTIONS, check_labels, nominal_angles, select
-
-_PAIR_SENSOR = {s.pair: s.name for s in get_layout("cyberglove_22").sensors if s.pair}
 
 
 def calibrated_frame(estimator, X) -> pd.DataFrame:
@@ -54,7 +52,7 @@ def abduction_errors(angles: pd.DataFrame, y: pd.DataFrame, motions=ZERO_MOTIONS
     """
     rows = []
     for pair in PAIRS:
-        if _PAIR_SENSOR[pair] not in angles.columns:
+        if PAIR_SENSORS[pair] not in angles.columns:
             continue
         for motion in motions:
             mask = select(y, motion, pair=pair)
@@ -64,9 +62,14 @@ def abduction_errors(angles: pd.DataFrame, y: pd.DataFrame, motions=ZERO_MOTIONS
     return pd.DataFrame(rows, columns=["pair", "motion", "rmse", "max_error", "std", "n"])
 
 
+def pooled_rmse(table: pd.DataFrame) -> float:
+    """The RMSE of all the errors behind rows of ``rmse`` and ``n``, as if they were one sample."""
+    return float(np.sqrt(np.sum(table["rmse"] ** 2 * table["n"]) / table["n"].sum()))
+
+
 def signed_abduction_error(angles: pd.DataFrame, y: pd.DataFrame, pair: str, mask) -> np.ndarray:
     """Calibrated minus reference abduction of ``pair`` on the ``mask`` samples, unknown references dropped."""
-    sensor = _PAIR_SENSOR[pair]
+    sensor = PAIR_SENSORS[pair]
     error = angles[sensor].to_numpy(dtype=float)[mask] - reference_angles(y, sensor)[mask]
     return error[np.isfinite(error)]
 
@@ -121,10 +124,7 @@ class CalibrationScorer:
         table = abduction_errors(angles, y, self.motions)
         if self.pair is not None:
             table = table[table["pair"] == self.pair]
-        if table.empty:
-            return np.nan
-        # Pool the squared errors of all scored trajectories.
-        return float(np.sqrt(np.sum(table["rmse"] ** 2 * table["n"]) / table["n"].sum()))
+        return pooled_rmse(table) if not table.empty else np.nan
 
     def _joint_angle_rmse(self, angles, y):
         squared, count = 0.0, 0

@@ -202,6 +202,10 @@ CYBERGLOVE_22 = GloveLayout("cyberglove_22", "CyberGlove I/II, 22 sensors", _cyb
 #: The 5DT Data Glove 16, in its channel order; 12-bit counts.
 DG5_16 = GloveLayout("5dt_16", "5DT Data Glove 16", _dg5_16_sensors(), count_range=(0, 4095))
 
+#: Each finger pair's abduction sensor, and the pair's two fingers (nearer the thumb first).
+PAIR_SENSORS = {s.pair: s.name for s in CYBERGLOVE_22.sensors if s.pair is not None}
+PAIR_FINGERS = {pair: tuple(pair.split("_")) for pair in PAIRS}
+
 #: Every built-in layout by name.
 LAYOUTS: dict[str, GloveLayout] = {lay.name: lay for lay in (CYBERGLOVE_18, CYBERGLOVE_22, DG5_16)}
 

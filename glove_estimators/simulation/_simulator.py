@@ -15,16 +15,12 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares
 
-from ..hand._layouts import FINGERS, PAIRS, GloveLayout, get_layout
+from ..hand._layouts import FINGERS, PAIR_FINGERS, PAIR_SENSORS, PAIRS, GloveLayout, get_layout
 from ..hand._model import DEFAULT_LIMITS, DIJ_PER_PIJ, HandModel
 from ..recordings._labels import TRUE_PREFIX
 
 #: Every joint angle the simulated hand has, named like the 22-sensor glove columns.
 ANGLES = tuple(DEFAULT_LIMITS)
-_PAIR_FINGERS = {"index_middle": ("index", "middle"), "middle_ring": ("middle", "ring"),
-                 "ring_pinky": ("ring", "pinky")}
-_PAIR_SENSOR = {"index_middle": "middle_index_abduction", "middle_ring": "ring_middle_abduction",
-                "ring_pinky": "pinky_ring_abduction"}
 
 
 @dataclass(frozen=True)
@@ -179,10 +175,10 @@ class GloveSimulator:
     def _abduction_response(self, pair, angles):
         """Counts (8-bit scale, before the direction) that spread and stretch add to the flat reading."""
         p, d = self.physics, self.donning
-        left, right = _PAIR_FINGERS[pair]
+        left, right = PAIR_FINGERS[pair]
         t_left, t_right = angles[f"{left}_mpj"], angles[f"{right}_mpj"]
         gain = d["abduction_gain"][pair] * (1.0 - p.abduction_gain_flex_drop * (t_left + t_right) / 180.0)
-        spread = gain * angles[_PAIR_SENSOR[pair]]
+        spread = gain * angles[PAIR_SENSORS[pair]]
         pij = p.pij_coupling * (angles[f"{left}_pij"] + angles[f"{right}_pij"])
         return spread + self._stretch(pair, t_left, t_right) + pij
 
@@ -200,7 +196,7 @@ class GloveSimulator:
         (ignoring their small couplings) and leaves out the PIJ term, which
         no function of (s_left, s_right) can know.
         """
-        sensor = self.layout[_PAIR_SENSOR[pair]]
+        sensor = self.layout[PAIR_SENSORS[pair]]
         thetas = []
         for name, s in zip(sensor.neighbours, (s_left, s_right), strict=True):
             flex = self.layout[name]
@@ -211,7 +207,7 @@ class GloveSimulator:
 
     def true_abduction_gain(self, pair: str) -> float:
         """Degrees per count of the pair's abduction sensor at zero flexion (the gain of Eq. 2)."""
-        sensor = self.layout[_PAIR_SENSOR[pair]]
+        sensor = self.layout[PAIR_SENSORS[pair]]
         return -sensor.direction / (self.donning["abduction_gain"][pair] * self.count_scale)
 
     def sense(self, angles: dict[str, np.ndarray], rng: np.random.Generator) -> pd.DataFrame:
@@ -315,7 +311,7 @@ def _draw_donning(rng, layout, physics):
 
 
 def _finger_abduction(angles, finger):
-    spread_im, spread_mr, spread_rp = (angles[s] for s in _PAIR_SENSOR.values())
+    spread_im, spread_mr, spread_rp = (angles[s] for s in PAIR_SENSORS.values())
     return {"index": spread_im, "middle": (spread_im + spread_mr) / 2, "ring": spread_mr, "pinky": spread_rp}[finger]
 
 
@@ -390,7 +386,7 @@ class _Recorder:
                 # Protocol defaults from the static constraints; the user's real fist differs a little.
                 nominal = {a: DEFAULT_LIMITS[a].high for a in user["fist"]
                            if a not in ("thumb_rotation", "thumb_abduction")}
-                nominal.update({a: 0.0 for a in _PAIR_SENSOR.values()})
+                nominal.update({a: 0.0 for a in PAIR_SENSORS.values()})
             else:
                 for a, v in user["spread"].items():
                     angles[a] = angles[a] + v
@@ -404,7 +400,7 @@ class _Recorder:
             abduction = 0.0 if kind == "zero" else self.wedge
             amplitude = 1.0 if kind == "zero" else 0.8  # a wedge between the fingers stops a full clench
             profile = _bumps(n, self.timing.cycles) * amplitude * rng.uniform(0.92, 1.0)
-            left, right = _PAIR_FINGERS[pair]
+            left, right = PAIR_FINGERS[pair]
             moving = {"left": [left], "right": [right], "both": list(FINGERS)}[side]
             for f in moving:
                 mpj = user["fist"][f"{f}_mpj"] * profile
@@ -419,7 +415,7 @@ class _Recorder:
                 leak = p.still_finger_leak * angles[f"{moving[0]}_mpj"]
                 drift = np.abs(_smooth_noise(rng, n, self.sim.sample_rate_hz, p.still_finger_drift_deg))
                 angles[f"{still}_mpj"] += leak + drift
-            sensor = _PAIR_SENSOR[pair]
+            sensor = PAIR_SENSORS[pair]
             angles[sensor] += abduction + rng.normal(0.0, p.abduction_wobble_deg) \
                 + _smooth_noise(rng, n, self.sim.sample_rate_hz, p.abduction_wobble_deg / 2)
             nominal = {sensor: abduction}
@@ -461,8 +457,8 @@ class _Recorder:
             wander = np.tanh(_smooth_noise(rng, n, self.sim.sample_rate_hz, 1.2, bandwidth_hz=0.4))
             angles[a] = low + (high - low) * 0.5 * (1.0 + wander)
         # Flexed fingers cannot spread far: the collateral ligaments tighten.
-        for pair, sensor in _PAIR_SENSOR.items():
-            left, right = _PAIR_FINGERS[pair]
+        for pair, sensor in PAIR_SENSORS.items():
+            left, right = PAIR_FINGERS[pair]
             angles[sensor] *= 1.0 - 0.7 * (angles[f"{left}_mpj"] + angles[f"{right}_mpj"]) / 180.0
         return angles
 
@@ -487,7 +483,7 @@ class _Recorder:
     def _clip_to_limits(angles):
         for a in ANGLES:
             lim = DEFAULT_LIMITS[a]
-            if a in _PAIR_SENSOR.values():
+            if a in PAIR_SENSORS.values():
                 # Abductions may cross zero a little (adduction); a wedge may force a pair wider than
                 # its static limit, which is a protocol default, not anatomy.
                 angles[a] = np.maximum(angles[a], lim.low - 3.0)
