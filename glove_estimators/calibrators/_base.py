@@ -11,7 +11,7 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 from ..hand._layouts import LAYOUTS, GloveLayout, get_layout, layout_for_columns, layout_for_width
 from ..hand._model import DEFAULT_LIMITS
-from ..recordings._labels import LabelError, check_labels, has_labels
+from ..protocol._labels import LabelError, check_labels, has_labels
 
 #: Stand-ins for a column the layout cannot name (an unnamed array of odd
 #: width): a generic MPJ flex sensor, or a generic abduction sensor.

@@ -13,7 +13,7 @@ from ..maths import (
     OUT_OF_DOMAIN_MODES, bilinear_coefficients, count_outside, fit_zero_abduction_surface, lut_lookup,
     lut_lookup_point,
 )
-from ..recordings._labels import ZERO_MOTIONS, nominal_angles, select
+from ..protocol._labels import ZERO_MOTIONS, nominal_angles, select
 from ._base import BaseCalibrator, CalibrationError, reading_resolution
 
 #: Up to this many rows, transform evaluates S0 point by point in Python floats (see _transform_rows).

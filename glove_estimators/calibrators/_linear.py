@@ -8,7 +8,7 @@ import numpy as np
 from sklearn.base import _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
 
-from ..recordings._labels import nominal_angles, select
+from ..protocol._labels import nominal_angles, select
 from ._base import BaseCalibrator, CalibrationError, reading_resolution
 
 #: A two-point calibration is refused when its points lie closer than this many noise deviations.

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 
 from ..hand._layouts import FINGERS, get_layout, layout_for_columns
-from ..recordings._labels import ZERO_MOTIONS, check_labels, select
+from ..protocol._labels import ZERO_MOTIONS, check_labels, select
 
 #: The postures whose readings bound a sensor's workspace: (zero end, other end).
 WORKSPACE_POSTURES = {"flex": ("flat", "fist"), "abduction": ("flat", "spread")}

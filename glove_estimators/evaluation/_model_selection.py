@@ -9,7 +9,7 @@ from sklearn.base import clone
 from sklearn.model_selection import BaseCrossValidator
 
 from ..hand._layouts import PAIRS
-from ..recordings._labels import PAIR_MOTIONS, WEDGE_MOTIONS, ZERO_MOTIONS, check_labels, select
+from ..protocol._labels import PAIR_MOTIONS, WEDGE_MOTIONS, ZERO_MOTIONS, check_labels, select
 from ._scoring import calibrated_frame, error_statistics, signed_abduction_error
 
 #: What the library's calibrators need in every training fold.

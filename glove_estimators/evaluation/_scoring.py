@@ -7,7 +7,7 @@ import pandas as pd
 
 from ..hand._layouts import PAIR_SENSORS, PAIRS
 from ..hand._model import HandModel
-from ..recordings._labels import TRUE_PREFIX, WEDGE_MOTIONS, ZERO_MOTIONS, check_labels, nominal_angles, select
+from ..protocol._labels import TRUE_PREFIX, WEDGE_MOTIONS, ZERO_MOTIONS, check_labels, nominal_angles, select
 
 
 def calibrated_frame(estimator, X) -> pd.DataFrame:

@@ -11,7 +11,7 @@ from sklearn.pipeline import Pipeline
 from sklearn.utils.validation import check_is_fitted
 
 from ..hand._layouts import PAIRS
-from ..recordings._labels import FINGER_MOTIONS, MOTIONS, PAIR_MOTIONS, check_labels
+from ..protocol._labels import FINGER_MOTIONS, MOTIONS, PAIR_MOTIONS, check_labels
 
 
 def _pipeline_steps(estimator) -> list:

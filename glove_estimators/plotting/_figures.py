@@ -18,7 +18,7 @@ from ..evaluation._scoring import calibrated_frame, reference_angles
 from ..hand._layouts import FINGERS, get_layout, layout_for_columns
 from ..hand._model import HandModel
 from ..maths import lut_grid
-from ..recordings._labels import MOTIONS, TRUE_PREFIX, ZERO_MOTIONS, check_labels, nominal_angles, select
+from ..protocol._labels import MOTIONS, TRUE_PREFIX, ZERO_MOTIONS, check_labels, nominal_angles, select
 
 #: Line colours of the methods the paper compares, the same in every figure.
 METHOD_COLOURS = {"linear": "tab:blue", "regression": "tab:orange", "isosurface": "tab:green"}

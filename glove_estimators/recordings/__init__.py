@@ -1,7 +1,7 @@
 """Recordings: the label contract, CSV + JSON sidecar files, vendor capture logs."""
 
 from ._files import NOMINAL_PREFIX, Recording, RecordingError, read_recording, recording_paths, write_recording
-from ._labels import (
+from ..protocol._labels import (
     FINGER_MOTIONS, LABEL_COLUMNS, MOTIONS, PAIR_MOTIONS, TRUE_PREFIX, WEDGE_MOTIONS,
     ZERO_MOTIONS, LabelError, check_labels, has_labels, nominal_angles, select,
 )

@@ -44,7 +44,7 @@ import numpy as np
 import pandas as pd
 
 from ..hand._layouts import FINGERS, LAYOUTS, PAIRS, get_layout
-from ._labels import LABEL_COLUMNS, MOTIONS, LabelError, check_labels
+from ..protocol._labels import LABEL_COLUMNS, MOTIONS, LabelError, check_labels
 
 SCHEMA_VERSION = 1
 FORMAT_NAME = "glove_estimators recording"

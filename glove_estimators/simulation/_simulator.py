@@ -17,7 +17,7 @@ from scipy.optimize import least_squares
 
 from ..hand._layouts import FINGERS, PAIR_FINGERS, PAIR_SENSORS, PAIRS, GloveLayout, get_layout
 from ..hand._model import DEFAULT_LIMITS, DIJ_PER_PIJ, HandModel
-from ..recordings._labels import TRUE_PREFIX
+from ..protocol._labels import TRUE_PREFIX
 
 #: Every joint angle the simulated hand has, named like the 22-sensor glove columns.
 ANGLES = tuple(DEFAULT_LIMITS)
