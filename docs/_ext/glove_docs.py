@@ -7,7 +7,10 @@
 - re-exported constants keep the ``#:`` comment of the module defining them;
 - the few labels of sklearn's own docs that the docstrings our estimators
   inherit from sklearn point to are turned into plain text, by name;
-- a warning when a public subpackage is missing from the API page.
+- a warning when a public subpackage is missing from the API page;
+- ``glove-table``: the tables of the reference pages (layouts, sensors,
+  ownership, vendor log columns, protocol constants), built from the package's
+  own data so that they cannot drift from it.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from pathlib import Path
 
 from docutils import nodes
 from docutils.parsers.rst import Directive
+from docutils.statemachine import StringList
 from sphinx.directives.code import LiteralInclude
 from sphinx.pycode import ModuleAnalyzer
 from sphinx.util import logging
@@ -180,8 +184,167 @@ class CliHelp(Directive):
         return nodes_out
 
 
+def _layout_summary_rows():
+    from glove_estimators.hand import LAYOUTS
+
+    header = ["layout", "glove", "sensors", "counts", "hand"]
+    rows = [[f"``{lay.name}``", lay.model, str(lay.n_sensors), f"{lay.count_range[0]}..{lay.count_range[1]}",
+             lay.handedness] for lay in LAYOUTS.values()]
+    return header, rows
+
+
+def _sensor_rows():
+    """One row per sensor name of any layout, with its column position in each."""
+    from glove_estimators.hand import LAYOUTS
+
+    layouts = list(LAYOUTS.values())
+    order = sorted(layouts, key=lambda lay: -lay.n_sensors)
+    names = list(dict.fromkeys(name for lay in order for name in lay.names))
+    header = ["sensor", "kind", "hand-model joint", "counts", *(f"``{lay.name}``" for lay in layouts)]
+    rows = []
+    for name in names:
+        described = {(s.kind, s.joint, s.direction) for lay in layouts if name in lay for s in [lay[name]]}
+        if len(described) > 1:
+            logger.warning(f"sensor {name!r} has a different kind, joint or direction in two layouts; "
+                           f"the sensor table of glove-table cannot show it in one row",
+                           type="glove_docs", subtype="tables")
+        kind, joint, direction = sorted(described)[0]
+        rows.append([f"``{name}``", kind, f"``{joint}``", "rise" if direction > 0 else "fall",
+                     *(str(lay.position(name)) if name in lay else "" for lay in layouts)])
+    return header, rows
+
+
+def _abduction_rows():
+    from glove_estimators.hand import LAYOUTS
+
+    sensors = {}
+    for lay in LAYOUTS.values():
+        for s in lay.sensors:
+            if s.neighbours is not None:
+                sensors.setdefault(s.name, (s, []))[1].append(f"``{lay.name}``")
+    header = ["abduction sensor", "pair label", "left neighbour (nearer the thumb)", "right neighbour", "layouts"]
+    rows = [[f"``{s.name}``", f"``{s.pair}``", f"``{s.neighbours[0]}``", f"``{s.neighbours[1]}``", ", ".join(lays)]
+            for s, lays in sensors.values()]
+    return header, rows
+
+
+def _ownership_rows():
+    from glove_estimators import calibrators
+    from glove_estimators.hand import LAYOUTS
+
+    classes = [getattr(calibrators, name) for name in calibrators.__all__]
+    families = {}
+    for cls in classes:
+        if isinstance(cls, type) and issubclass(cls, calibrators.BaseCalibrator) and cls is not calibrators.BaseCalibrator:
+            families.setdefault(cls._owner, []).append(f":class:`~glove_estimators.{cls.__name__}`")
+    header = ["family", "calibrators", *(f"``{name}``" for name in LAYOUTS)]
+    rows = [[f"``{owner}``", ", ".join(names),
+             *(", ".join(f"``{s}``" for s in lay.owned_by(owner)) if owner != "all" else "every sensor"
+               for lay in LAYOUTS.values())]
+            for owner, names in families.items()]
+    return header, rows
+
+
+def _vendor_log_rows():
+    from glove_estimators.recordings import VENDOR_LOG_COUNT_JOINTS, VENDOR_LOG_JOINTS
+    from glove_estimators.recordings._vendor_log import _TIME_FIELDS
+
+    header = ["field", "content", "column of the result", "counts recoverable"]
+    rows = [[str(k + 1), f"{name} (integer)" if name != "seconds" else "seconds, with a fraction", "index", ""]
+            for k, name in enumerate(_TIME_FIELDS)]
+    rows.append([str(len(_TIME_FIELDS) + 1), "switch flag (integer)", "``switch`` of the status frame", ""])
+    first = len(_TIME_FIELDS) + 2
+    rows += [[str(first + k), "angle, radians", f"``{name}``, degrees",
+              "yes" if name in VENDOR_LOG_COUNT_JOINTS else "no: derived"]
+             for k, name in enumerate(VENDOR_LOG_JOINTS)]
+    return header, rows
+
+
+def _cyberglove_error_rows():
+    from glove_estimators.io.protocols import ERROR_MEANINGS
+
+    return ["reply", "meaning"], [[f"``e{code}``", meaning] for code, meaning in ERROR_MEANINGS.items()]
+
+
+def _cyberglove_command_rows():
+    from glove_estimators.io.protocols import COMMAND_ARGUMENT_LENGTHS, ECHOED_COMMANDS
+
+    meaning = {"G": "send one record, led by ``G``", "S": "stream records, led by ``S``, until ``0x03``",
+               "?": "query: the argument is the query letter", "T": "set the sample period (two 16-bit words)",
+               "D": "timestamp field on (1) or off (0)", "U": "status byte on (1) or off (0)"}
+    missing = [letter for letter in COMMAND_ARGUMENT_LENGTHS if letter not in meaning]
+    if missing:
+        logger.warning(f"glove-table cyberglove-commands has no description of the command(s) {', '.join(missing)}; "
+                       f"add them in docs/_ext/glove_docs.py", type="glove_docs", subtype="tables")
+    header = ["command", "argument bytes", "what it does", "accepted as"]
+    rows = [[f"``{letter}``", str(n), meaning.get(letter, ""),
+             f"echo ``{letter}\\0``" if letter in ECHOED_COMMANDS else
+             ("the records" if letter in "GS" else "the reply ``?X`` + value + ``\\0``")]
+            for letter, n in COMMAND_ARGUMENT_LENGTHS.items()]
+    return header, rows
+
+
+#: The tables ``.. glove-table:: NAME`` renders, each a function returning (header, rows) of reST cells.
+GLOVE_TABLES = {
+    "layouts": _layout_summary_rows,
+    "sensors": _sensor_rows,
+    "abduction-neighbours": _abduction_rows,
+    "ownership": _ownership_rows,
+    "vendor-log-columns": _vendor_log_rows,
+    "cyberglove-errors": _cyberglove_error_rows,
+    "cyberglove-commands": _cyberglove_command_rows,
+}
+
+
+class GloveTable(Directive):
+    """``.. glove-table:: NAME`` renders one of :data:`GLOVE_TABLES` as a list-table."""
+
+    required_arguments = 1
+
+    def run(self):
+        name = self.arguments[0]
+        if name not in GLOVE_TABLES:
+            raise self.error(f"unknown glove-table {name!r}; known: {', '.join(GLOVE_TABLES)}")
+        header, rows = GLOVE_TABLES[name]()
+        lines = [".. list-table::", "   :header-rows: 1", ""]
+        for row in [header, *rows]:
+            lines += [f"   * - {row[0]}", *(f"     - {cell}" for cell in row[1:])]
+        container = nodes.container()
+        self.state.nested_parse(StringList(lines, source=f"glove-table {name}"), self.content_offset, container)
+        return container.children
+
+
+class RecordingExample(Directive):
+    """``.. recording-example::`` writes a three-row recording and shows its CSV and its sidecar as written."""
+
+    def run(self):
+        import tempfile
+
+        import numpy as np
+        import pandas as pd
+
+        from glove_estimators.hand import get_layout
+        from glove_estimators.recordings import write_recording
+
+        sensors = get_layout("5dt_16").names
+        X = pd.DataFrame(np.arange(48).reshape(3, 16) * 80 + 100, columns=sensors,
+                         index=pd.Index([0.0, 0.02, 0.04], name="time_s"))
+        y = pd.DataFrame({"motion": ["flat", "flat", "fist"], "pair": "", "finger": "", "repetition": 0,
+                          "index_mpj": [0.0, 0.0, 90.0]}, index=X.index)
+        with tempfile.TemporaryDirectory() as folder:
+            csv_path = write_recording(Path(folder, "session.csv"), X, y, metadata={"subject": "S01"})
+            texts = [csv_path.read_text(encoding="utf-8"), csv_path.with_suffix(".json").read_text(encoding="utf-8")]
+        out = []
+        for title, text, language in zip(("session.csv", "session.json"), texts, ("text", "json")):
+            block = nodes.literal_block(text=text.rstrip("\n"), language=language)
+            out += [nodes.paragraph(text=title), block]
+        return out
+
+
 def setup(app):
     app.add_directive("cli-help", CliHelp)
+    app.add_directive("recording-example", RecordingExample)
+    app.add_directive("glove-table", GloveTable)
     app.add_directive("include-if-exists", IncludeIfExists)
     app.connect("autodoc-process-docstring", _document_constants)
     app.connect("autodoc-process-docstring", _unlink_sklearn_labels)
