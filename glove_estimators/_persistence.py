@@ -21,7 +21,7 @@ import sklearn
 from ._version import __version__
 
 #: Our own types a deployment file may hold. Each is a calibrator whose
-#: fitted state is plain arrays, dicts and scalars (DESIGN.md section 3).
+#: fitted state is plain arrays, dicts and scalars, which skops stores without running code.
 TRUSTED_TYPES = (
     "glove_estimators.calibrators._linear.LinearFlexCalibrator",
     "glove_estimators.calibrators._linear.LinearAbductionCalibrator",

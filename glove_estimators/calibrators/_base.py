@@ -72,11 +72,11 @@ class BaseCalibrator(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
             if y is None:
                 raise LabelError(
                     f"{type(self).__name__} requires y to be passed, but the target y is None: it needs labelled "
-                    f"calibration motions; pass the label DataFrame of the recording (DESIGN.md section 3)")
+                    f"calibration motions; pass the recording's label DataFrame (see glove_estimators.check_labels)")
             if not isinstance(y, pd.DataFrame):
                 raise LabelError(
                     f"{type(self).__name__} needs labelled calibration motions: y must be the label DataFrame of "
-                    f"the recording (DESIGN.md section 3), got {type(y).__name__}")
+                    f"the recording (see glove_estimators.check_labels), got {type(y).__name__}")
         if isinstance(y, pd.DataFrame):
             check_labels(y, n_samples)  # a frame that tries to be labels but is not: say why
         return None  # as in sklearn's unsupervised transformers, a plain array y is ignored
@@ -95,7 +95,7 @@ class BaseCalibrator(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
         return layout_for_width(n_features)
 
     def _owned_columns(self, n_features) -> list[OwnedColumn]:
-        """Which columns this calibrator converts (DESIGN.md section 3, "Ownership")."""
+        """Which columns this calibrator converts: its family's, as GloveLayout.owned_by says."""
         names = getattr(self, "feature_names_in_", None)
         names = None if names is None else [str(n) for n in names]
         layout = self._resolve_layout(names, n_features)

@@ -73,7 +73,7 @@ class _TwoPointCalibrator(_LinearCalibrator):
         X : array-like or DataFrame of shape (n_samples, n_features)
             Raw readings.
         y : DataFrame, optional
-            Labels (DESIGN.md section 3). When they hold the two postures,
+            Labels (:doc:`/recordings`). When they hold the two postures,
             their nominal angles and median readings are the two points;
             a sensor whose nominal angles are unknown there, or equal, falls
             back to the observed extremes. An array ``y`` is ignored.
@@ -353,7 +353,7 @@ class RegressionCalibrator(_LinearCalibrator):
         X : array-like or DataFrame of shape (n_samples, n_features)
             Raw readings.
         y : DataFrame
-            Labels with nominal angles (DESIGN.md section 3).
+            Labels with nominal angles (:doc:`/recordings`).
 
         Returns
         -------

@@ -118,7 +118,7 @@ class GloveLayout:
         return self._index[name]
 
     def owned_by(self, owner: Owner) -> tuple[str, ...]:
-        """Names of the sensors a calibrator family owns (DESIGN.md section 3).
+        """Names of the sensors a calibrator family owns (see :doc:`/recordings`).
 
         ``"abduction"`` is the finger abduction sensors (those with
         neighbours), ``"flex"`` every other sensor, ``"all"`` everything.
@@ -169,7 +169,7 @@ def _cyberglove_sensors(with_dij: bool) -> tuple[Sensor, ...]:
 
 
 def _dg5_16_sensors() -> tuple[Sensor, ...]:
-    # Channel order from DESIGN.md section 4. Names follow our style; the
+    # The channel order the 5DT glove sends. Names follow our style; the
     # 5DT "near"/"far" sensors are the MPJ and PIJ flexions. 5DT fibre sensors
     # read higher as they bend; the abduction channels read lower with spread.
     def flex(finger):
@@ -197,7 +197,7 @@ def _dg5_16_sensors() -> tuple[Sensor, ...]:
 
 #: The 18-sensor CyberGlove: the 22-sensor list without the four DIJ sensors.
 CYBERGLOVE_18 = GloveLayout("cyberglove_18", "CyberGlove I/II, 18 sensors", _cyberglove_sensors(False))
-#: The 22-sensor CyberGlove, in the column order of DESIGN.md section 3.
+#: The 22-sensor CyberGlove, in its wire and column order (:doc:`/recordings`).
 CYBERGLOVE_22 = GloveLayout("cyberglove_22", "CyberGlove I/II, 22 sensors", _cyberglove_sensors(True))
 #: The 5DT Data Glove 16, in its channel order; 12-bit counts.
 DG5_16 = GloveLayout("5dt_16", "5DT Data Glove 16", _dg5_16_sensors(), count_range=(0, 4095))

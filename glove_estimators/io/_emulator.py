@@ -40,7 +40,7 @@ _IDLE_WAIT = 0.05
 
 
 def apply_framing_fault(record: bytes, kind: str, index: int, byte: int = 0) -> bytes:
-    """The bytes of ``record`` after one framing fault (DESIGN.md section 4).
+    """The bytes of ``record`` after one framing fault (the fault model of :doc:`/protocols`).
 
     Parameters
     ----------
@@ -77,7 +77,7 @@ def apply_framing_fault(record: bytes, kind: str, index: int, byte: int = 0) -> 
 class FaultConfig:
     """Random faults the emulator injects, as probabilities per record.
 
-    At most one fault hits a record, the fault model of DESIGN.md section 4.
+    At most one fault hits a record, the fault model of :doc:`/protocols`.
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""The label contract for calibration recordings (DESIGN.md section 3).
+"""The label contract for calibration recordings (the docs page "Recordings and labels").
 
 ``y`` is a DataFrame aligned with ``X``: ``motion``, ``pair``, ``finger``,
 ``repetition`` and one column of nominal joint angles (degrees) per sensor.
@@ -38,7 +38,7 @@ def check_labels(y, n_samples: int | None = None) -> pd.DataFrame:
     Parameters
     ----------
     y : pandas.DataFrame
-        Labels, see DESIGN.md section 3.
+        Labels, as described on :doc:`/recordings`.
     n_samples : int, optional
         The number of rows of ``X``; ``y`` must have as many.
 

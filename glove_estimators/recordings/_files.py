@@ -1,7 +1,7 @@
 """Recordings on disk: one CSV of the samples, one JSON sidecar that describes it.
 
 A recording is ``X`` (raw counts, one column per sensor), optionally ``y``
-(the labels of DESIGN.md section 3) and metadata. On disk it is two files side
+(the labels, see glove_estimators.check_labels) and metadata. On disk it is two files side
 by side, ``<name>.csv`` and ``<name>.json``.
 
 The CSV has one header line, then one line per sample. Its columns are, in

@@ -1,4 +1,4 @@
-"""The vendor's ASCII capture logs (DESIGN.md section 5).
+"""The vendor's ASCII capture logs (the format is on the docs page "Recordings and labels").
 
 The capture tool writes one line per sample: year, month, day, hour, minute,
 seconds (with a fraction), a switch flag, then 23 joint angles in radians in
@@ -172,7 +172,7 @@ def _counts_on_grid(rises, step, tolerance, spanned):
 
 
 def read_vendor_log(path, counts=False, return_status=False):
-    """Read a CyberGlove vendor ASCII capture log (DESIGN.md section 5).
+    """Read a CyberGlove vendor ASCII capture log (the format: :doc:`/recordings`).
 
     A vendor log holds the vendor's calibrated joint angles, not raw counts,
     so the result is not an ``X`` for our calibrators. Its columns are the

@@ -243,7 +243,7 @@ class GloveSimulator:
             Raw counts, one column per sensor in layout order, indexed by time
             in seconds; metadata in ``X.attrs``.
         y : pandas.DataFrame
-            Labels per DESIGN.md section 3, with ``true_<sensor>`` columns.
+            Labels (:doc:`/recordings`), with ``true_<sensor>`` columns.
         """
         builder = _Recorder(self, timing, wedge_deg)
         for rep in range(n_repetitions):

@@ -144,7 +144,7 @@ def outside_rows(session22, fitted22):
     rows[5, middle] = max(s[1] for s in intervals[middle]) + margin
     frame = X.iloc[:10].copy()
     frame.iloc[:, :] = rows
-    # DESIGN.md section 3: index_mpj neighbours only middle_index_abduction, pinky_mpj only
+    # The documented neighbours: index_mpj neighbours only middle_index_abduction, pinky_mpj only
     # pinky_ring_abduction, middle_mpj both middle_index_abduction and ring_middle_abduction.
     expected = {"middle_index_abduction": np.isin(np.arange(10), [0, 1, 2, 5]),
                 "ring_middle_abduction": np.isin(np.arange(10), [5]),

@@ -1,4 +1,4 @@
-"""Our own contract for every calibrator, on simulator data (DESIGN.md section 3).
+"""Our own contract for every calibrator, on simulator data (the docs page "Recordings and labels").
 
 sklearn's ``check_estimator`` suite runs in ``test_common.py`` on random data;
 this file checks the same kind of promise on recordings that look like a glove
@@ -27,9 +27,9 @@ from glove_estimators import (
 )
 from glove_estimators.hand import DEFAULT_LIMITS
 
-#: DESIGN.md section 3, "Sensor names": the three finger abduction sensors.
+#: The three finger abduction sensors (the docs page "Recordings and labels").
 ABDUCTION = ("middle_index_abduction", "ring_middle_abduction", "pinky_ring_abduction")
-#: DESIGN.md section 3, "Ownership", as a rule on a column name.
+#: The documented ownership of the columns, as a rule on a column name.
 OWNS = {
     "LinearFlexCalibrator": lambda column: column not in ABDUCTION,
     "LinearAbductionCalibrator": lambda column: column in ABDUCTION,
@@ -325,7 +325,7 @@ def test_skops_round_trip(name, session22, fitted22, make_calibrator):
     data = sio.dumps(estimator)
     untrusted = sio.get_untrusted_types(data=data)
     print(f"skops untrusted types of {name}: {untrusted}")  # shown with pytest -s
-    # Plain fitted state leaves only our own class to trust (DESIGN.md section 3).
+    # Plain fitted state leaves only our own class to trust (persistence's TRUSTED_TYPES).
     assert all(t.startswith("glove_estimators.") for t in untrusted), untrusted
     restored = sio.loads(data, trusted=untrusted)
     assert_array_equal(restored.transform(session22.X), estimator.transform(session22.X), strict=True)

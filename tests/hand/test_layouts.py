@@ -1,4 +1,4 @@
-"""Glove layouts against the data contract of DESIGN.md section 3 and 4."""
+"""Glove layouts against the data contract of the docs page "Recordings and labels"."""
 
 import pytest
 
@@ -7,7 +7,7 @@ from glove_estimators.hand import (
     layout_for_columns, layout_for_width,
 )
 
-# DESIGN.md section 3, copied by hand: the order is the contract, so the test
+# The documented column order, copied by hand: the order is the contract, so the test
 # spells it out instead of deriving it from the code under test.
 CYBERGLOVE_22_ORDER = (
     "thumb_rotation", "thumb_mpj", "thumb_ij", "thumb_abduction",
@@ -18,7 +18,7 @@ CYBERGLOVE_22_ORDER = (
     "palm_arch", "wrist_pitch", "wrist_yaw",
 )
 
-# DESIGN.md section 4 channel order, with the layout's documented naming:
+# The 5DT's channel order, with the layout's documented naming:
 # "near" is the MPJ, "far" the PIJ, "thumb palm" the palm arch, "wrist bend" the wrist pitch.
 DG5_16_ORDER = (
     "thumb_mpj", "thumb_ij", "thumb_abduction",
@@ -29,7 +29,7 @@ DG5_16_ORDER = (
     "palm_arch", "wrist_pitch",
 )
 
-# DESIGN.md section 3: abduction sensor -> (neighbours, nearer-the-thumb finger first), and its pair label.
+# "Recordings and labels": abduction sensor -> (neighbours, nearer-the-thumb finger first), and its pair label.
 NEIGHBOURS = {
     "middle_index_abduction": (("index_mpj", "middle_mpj"), "index_middle"),
     "ring_middle_abduction": (("middle_mpj", "ring_mpj"), "middle_ring"),
@@ -96,7 +96,7 @@ def test_sensor_directions(layout):
     for sensor in layout.sensors:
         assert sensor.direction in (1, -1), sensor.name
         if sensor.kind == "abduction":
-            # Abduction counts fall as the spread grows (DESIGN.md section 3, paper 5.2.1).
+            # Abduction counts fall as the spread grows (paper 5.2.1).
             assert sensor.direction == -1, sensor.name
         elif sensor.name.endswith(("_mpj", "_pij", "_dij")) and sensor.name.split("_")[0] in FINGERS:
             assert sensor.direction == 1, sensor.name

@@ -1,4 +1,4 @@
-"""Property tests: the parsers under random framing faults (DESIGN.md section 4).
+"""Property tests: the parsers under random framing faults (the fault model of the docs page "Serial protocols").
 
 Valid streams get at most one random framing fault per record. Three
 invariants must hold for every stream, fed whole, a byte at a time and in

@@ -1,4 +1,4 @@
-"""The glove simulator: determinism, the DESIGN.md label contract, sensor directions,
+"""The glove simulator: determinism, the documented label contract, sensor directions,
 what the nominal labels may know, and that even an oracle of the paper's model is
 measurably imperfect on the simulated glove."""
 
@@ -18,7 +18,7 @@ from glove_estimators.simulation import ANGLES, PHYSICS, GlovePhysics, GloveSimu
 SEEDS = range(5)
 PAIR_FINGERS = {"index_middle": ("index", "middle"), "middle_ring": ("middle", "ring"),
                 "ring_pinky": ("ring", "pinky")}
-# DESIGN.md: the label-contract pair of each abduction sensor.
+# The label-contract pair of each abduction sensor.
 PAIR_SENSOR = {"index_middle": "middle_index_abduction", "middle_ring": "ring_middle_abduction",
                "ring_pinky": "pinky_ring_abduction"}
 COUNT_RANGES = {"cyberglove_18": (1, 254), "cyberglove_22": (1, 254), "5dt_16": (0, 4095)}
@@ -85,7 +85,7 @@ def test_different_seeds_give_different_samples(seed3_twice, small_sessions):
     assert GloveSimulator(seed=3).donning == GloveSimulator(seed=3).donning
 
 
-# -- the label contract (DESIGN.md section 3) -------------------------------------
+# -- the label contract ("Recordings and labels") ----------------------------------------
 
 def test_x_has_the_sensor_columns_only_in_layout_order(session):
     X, y = session
@@ -147,7 +147,7 @@ def test_motions_pairs_fingers_and_repetitions(session):
 
 
 def test_at_least_five_repetitions_by_default():
-    # So that 5-fold cross-validation over repetitions works (DESIGN.md, label `repetition`).
+    # So that 5-fold cross-validation over repetitions works (label `repetition`).
     _, y = GloveSimulator(seed=2).record_session(include=("flat",))
     assert sorted(set(y["repetition"])) == [0, 1, 2, 3, 4]
     # simulate_session records the same protocol with its own default (running it costs seconds).
@@ -279,7 +279,7 @@ def test_the_still_finger_flexes_a_little_during_zero_left_and_zero_right(sessio
 
 @pytest.mark.parametrize("layout", ["cyberglove_18", "cyberglove_22"])
 def test_contact_brings_the_thumb_tip_onto_the_labelled_fingertip(session, small_sessions, layout):
-    # DESIGN.md: `contact` is the thumb tip touching one fingertip. The true angles
+    # The label contract: `contact` is the thumb tip touching one fingertip. The true angles
     # must make that posture on the hand model (within a fingertip pad, 10 mm).
     if layout == "cyberglove_22":
         _, y = session

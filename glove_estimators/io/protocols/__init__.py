@@ -1,4 +1,4 @@
-"""Sans-I/O parsers and encoders of the glove serial protocols (DESIGN.md section 4).
+"""Sans-I/O parsers and encoders of the glove serial protocols (:doc:`/protocols`).
 
 Bytes go in, events come out; nothing here opens a port, starts a thread or
 reads a clock. The same parser serves a serial line, a socket or a log file.

@@ -1,6 +1,6 @@
 """CyberGlove I/II serial protocol: a sans-I/O parser and the encoders of both ends.
 
-The wire format is DESIGN.md section 4. Where it leaves a detail open this
+The wire format follows public drivers (docs: "Serial protocols"). Where they leave a detail open this
 module fixes it, and the emulator follows:
 
 - Timestamp (5 bytes, enabled by ``D``): a flag byte, then a 32-bit tick
@@ -360,7 +360,7 @@ class CyberGloveParser(RecordParser):
     -----
     The record has no checksum: a sensor byte changed into another non-zero
     value cannot be detected, and is handed out as sent. Only framing faults
-    (an inserted, dropped or duplicated byte; DESIGN.md section 4) can be
+    (an inserted, dropped or duplicated byte; see :doc:`/protocols`) can be
     detected, and only from the record's length and its NUL. The parser
     therefore accepts a data record only where
 

@@ -1,6 +1,6 @@
 """5DT Data Glove 16 serial protocol: a sans-I/O parser and the encoders.
 
-The wire format is DESIGN.md section 4: 19200 baud 8N1, the glove streams
+The wire format (docs: "Serial protocols"): 19200 baud 8N1, the glove streams
 unasked. Where it leaves a detail open this module fixes it, and the emulator
 follows:
 

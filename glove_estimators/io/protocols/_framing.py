@@ -1,6 +1,6 @@
 """What the CyberGlove and 5DT parsers share: the frame event, the counters, the scanning loop.
 
-Both parsers are sans-I/O (DESIGN.md section 6): bytes go in through
+Both parsers are sans-I/O, as h11 is: bytes go in through
 ``receive_data`` and events come out of ``next_event``; nothing here touches a
 port, a thread or a clock.
 
