@@ -3,40 +3,86 @@
 Implements Kahlesz, Zachmann and Klein, *Visual-fidelity dataglove
 calibration* (CGI 2004) and the two baselines it compares against. The
 subpackages hold the parts; the names users need most are re-exported here.
+
+The top level is lazy, like scikit-learn's: a name or subpackage is imported
+on first use, so reading a recording does not pay for the estimators, scipy or
+the serial stack.
 """
 
-from ._persistence import CalibrationFileError, load, save
-from ._version import __version__
-from .calibrators import (
-    CalibrationError, IsosurfaceAbductionCalibrator, LinearAbductionCalibrator, LinearFlexCalibrator,
-    RegressionCalibrator, comparison_pipelines, make_calibration_pipeline, rezero, transform_in_chunks,
-)
-from .hand import CYBERGLOVE_18, CYBERGLOVE_22, DG5_16, GloveLayout, HandModel, Sensor, get_layout
-from .io import (
-    CyberGloveSource, DG5Source, GloveDisconnected, GloveEmulator, GloveError, GloveNotPluggedIn, GloveTimeout,
-    LiveCalibrator, MotionStep, record_session, stream_calibrated,
-)
-from .recordings import (
-    LabelError, Recording, RecordingError, check_labels, read_recording, read_vendor_log, write_recording,
-)
-from .simulation import GloveSimulator, simulate_session
+import importlib
 
-__all__ = [
-    "__version__",
+from ._version import __version__
+
+# Each re-exported name and the module that defines it; a new public name is one entry here.
+_EXPORTS = {
     # calibrators
-    "CalibrationError", "IsosurfaceAbductionCalibrator", "LinearAbductionCalibrator", "LinearFlexCalibrator",
-    "RegressionCalibrator", "comparison_pipelines", "make_calibration_pipeline", "rezero",
-    "transform_in_chunks",
+    "CalibrationError": "calibrators",
+    "IsosurfaceAbductionCalibrator": "calibrators",
+    "LinearAbductionCalibrator": "calibrators",
+    "LinearFlexCalibrator": "calibrators",
+    "RegressionCalibrator": "calibrators",
+    "comparison_pipelines": "calibrators",
+    "make_calibration_pipeline": "calibrators",
+    "rezero": "calibrators",
+    "transform_in_chunks": "calibrators",
     # deployment
-    "CalibrationFileError", "load", "save",
+    "CalibrationFileError": "_persistence",
+    "load": "_persistence",
+    "save": "_persistence",
+    # optional dependencies
+    "MissingExtraError": "_extras",
     # hand and glove models
-    "CYBERGLOVE_18", "CYBERGLOVE_22", "DG5_16", "GloveLayout", "HandModel", "Sensor", "get_layout",
+    "CYBERGLOVE_18": "hand",
+    "CYBERGLOVE_22": "hand",
+    "DG5_16": "hand",
+    "GloveLayout": "hand",
+    "HandModel": "hand",
+    "Sensor": "hand",
+    "get_layout": "hand",
     # serial I/O
-    "CyberGloveSource", "DG5Source", "GloveDisconnected", "GloveEmulator", "GloveError", "GloveNotPluggedIn",
-    "GloveTimeout", "LiveCalibrator", "MotionStep", "record_session", "stream_calibrated",
+    "CyberGloveSource": "io",
+    "DG5Source": "io",
+    "GloveDisconnected": "io",
+    "GloveEmulator": "io",
+    "GloveError": "io",
+    "GloveNotPluggedIn": "io",
+    "GloveTimeout": "io",
+    "LiveCalibrator": "io",
+    "MotionStep": "io",
+    "record_session": "io",
+    "stream_calibrated": "io",
     # recordings
-    "LabelError", "Recording", "RecordingError", "check_labels", "read_recording", "read_vendor_log",
-    "write_recording",
+    "LabelError": "recordings",
+    "Recording": "recordings",
+    "RecordingError": "recordings",
+    "check_labels": "recordings",
+    "read_recording": "recordings",
+    "read_vendor_log": "recordings",
+    "write_recording": "recordings",
     # simulation
-    "GloveSimulator", "simulate_session",
-]
+    "GloveSimulator": "simulation",
+    "simulate_session": "simulation",
+}
+
+#: The subpackages, reachable as attributes (``glove_estimators.plotting``) without an import statement.
+_SUBPACKAGES = (
+    "calibrators", "cli", "evaluation", "hand", "io", "maths", "plotting", "protocol", "recordings",
+    "scale_out", "simulation", "utils",
+)
+
+__all__ = ["__version__", *_EXPORTS]
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    elif name in _SUBPACKAGES:
+        value = importlib.import_module(f".{name}", __name__)
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value  # later look-ups skip this function
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__) | set(_SUBPACKAGES))
