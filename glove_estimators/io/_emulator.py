@@ -9,17 +9,14 @@ is public API: users test their own setups against it without a glove.
 from __future__ import annotations
 
 import errno
-import fcntl
 import functools
 import multiprocessing
 import os
 import select
 import socket
 import struct
-import termios
 import threading
 import time
-import tty
 from collections import deque
 from dataclasses import dataclass
 
@@ -185,6 +182,9 @@ def _default_frames(layout: GloveLayout, n_frames: int = 256) -> np.ndarray:
 
 # -------------------------------------------------------------- transports
 def _bytes_unread(fd: int) -> int:
+    import fcntl  # POSIX only, like the pty transport that asks; the package imports without it
+    import termios
+
     return struct.unpack("i", fcntl.ioctl(fd, termios.FIONREAD, b"\0\0\0\0"))[0]
 
 
@@ -197,6 +197,8 @@ class _PtyLink:
     """
 
     def __init__(self):
+        import tty  # POSIX only: the socket transport works without it
+
         self.master, self._slave = os.openpty()
         # Raw at once: a cooked slave would echo our own output back as commands.
         tty.setraw(self._slave)
@@ -462,7 +464,8 @@ class GloveEmulator:
     (``os.openpty``); any serial reader, including :class:`CyberGloveSource`,
     opens the slave path :attr:`url`. :meth:`start_socket` serves
     ``socket://`` on loopback instead, for systems without ptys. Either runs
-    in a child process with ``process=True``, out of the reader's way.
+    in a child process with ``process=True``, out of the reader's way. Used as
+    a context manager, it starts on a pty on POSIX and on a socket elsewhere.
 
     Parameters
     ----------
@@ -669,7 +672,8 @@ class GloveEmulator:
 
     def __enter__(self) -> GloveEmulator:
         if self._thread is None and self._child is None:
-            self.start()
+            # ptys are POSIX-only; elsewhere (Windows) the same session runs over a loopback socket.
+            self.start() if os.name == "posix" else self.start_socket()
         return self
 
     def __exit__(self, *exc_info) -> None:
