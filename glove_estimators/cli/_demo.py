@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .._extras import MissingExtraError, import_extra
 from .._persistence import save
 from ..calibrators import comparison_pipelines
 from ..evaluation import RepetitionSplit, compare, paper_coupling_comparison, pooled_rmse
@@ -93,10 +94,12 @@ def run_demo(output_dir, seed=0, layout="cyberglove_22", n_repetitions=5, record
 def _write_figures(pipeline, X, y, folder):
     """The paper's figures for this session: Tables 1-3, Figs. 5/6 (S0), 7/9 (traces) and 8 (regression)."""
     try:
-        from .. import plotting
-    except ImportError as error:  # matplotlib is the optional "plot" extra
+        import_extra("matplotlib.figure", extra="plot", purpose="the demo's figures")
+    except MissingExtraError as error:
         log(f"figures skipped: {error}")
         return []
+    from .. import plotting
+
     folder.mkdir(parents=True, exist_ok=True)
     last = int(y["repetition"].max())
     train = (y["repetition"] != last).to_numpy() & ~y["motion"].str.startswith("wedge").to_numpy()

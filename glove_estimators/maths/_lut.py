@@ -25,6 +25,7 @@ import numpy as np
 from scipy.interpolate import LinearNDInterpolator
 from scipy.spatial import Delaunay, QhullError
 
+from .._extras import import_extra
 from ._isosurface import (
     fit_parabola_spine, fit_plane_projection, fit_shared_cubics, project_to_plane,
     sample_zero_abduction_curves, _as_points,
@@ -349,7 +350,7 @@ def set_lookup_backend(backend: str) -> str:
     if backend not in LOOKUP_BACKENDS:
         raise ValueError(f"backend must be one of {LOOKUP_BACKENDS}; got {backend!r}")
     if backend == "numba" and not numba_available():
-        raise ImportError("the numba look-up backend needs numba: pip install 'glove_estimators[fast]'")
+        import_extra("numba", extra="fast", purpose="the numba look-up backend")
     previous, _backend_setting = _backend_setting, backend
     return previous
 

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .._extras import import_extra
 from ..evaluation._coupling import PAPER_TABLES, paper_coupling_comparison
 from ..evaluation._scoring import calibrated_frame, reference_angles
 from ..hand._layouts import FINGERS, get_layout, layout_for_columns
@@ -31,12 +32,8 @@ _TABLE_TITLES = {
 
 
 def _new_figure(figsize, layout="constrained"):
-    """A pyplot-free Figure, with the ImportError that names the extra when matplotlib is missing."""
-    try:
-        from matplotlib.figure import Figure
-    except ImportError as exc:
-        raise ImportError("glove_estimators.plotting needs matplotlib, an optional dependency: "
-                          "pip install glove_estimators[plot]") from exc
+    """A pyplot-free Figure, or the MissingExtraError that names the extra when matplotlib is missing."""
+    Figure = import_extra("matplotlib.figure", extra="plot", purpose="the figures of glove_estimators.plotting").Figure
     return Figure(figsize=figsize, layout=layout)
 
 

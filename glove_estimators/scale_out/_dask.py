@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from .._extras import import_extra
+
 
 def _calibrate_partition(partition: pd.DataFrame, pipeline, columns) -> pd.DataFrame:
     out = pipeline.transform(partition[columns])
@@ -44,6 +46,7 @@ def calibrate_dask_dataframe(pipeline, frame):
     >>> bool((lazy.compute() == pipe.transform(X)).all().all())
     True
     """
+    import_extra("dask.dataframe", extra="dask", purpose="batch calibration on Dask")
     columns = [str(c) for c in getattr(pipeline, "feature_names_in_", frame.columns)]
     missing = [c for c in columns if c not in frame.columns]
     if missing:

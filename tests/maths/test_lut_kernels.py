@@ -1,12 +1,14 @@
 """The compiled (numba) and numpy look-up kernels give the same float64 bits, and the backend switch works."""
 
+import sys
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from glove_estimators import comparison_pipelines, simulate_session
+from glove_estimators import MissingExtraError, comparison_pipelines, simulate_session
 from glove_estimators.maths import (
     LOOKUP_BACKENDS, OUT_OF_DOMAIN_MODES, bilinear_coefficients, lookup_backend, lut_lookup, lut_lookup_point,
     numba_available, set_lookup_backend,
@@ -148,8 +150,8 @@ def test_backend_choice_is_checked(monkeypatch):
     assert set(LOOKUP_BACKENDS) == {"auto", "numpy", "numba"}
     with pytest.raises(ValueError, match="backend must be one of"):
         set_lookup_backend("cuda")
-    monkeypatch.setattr(_lut, "numba_available", lambda: False)
-    with pytest.raises(ImportError, match=r"glove_estimators\[fast\]"):
+    monkeypatch.setitem(sys.modules, "numba", None)  # as if the fast extra were not installed
+    with pytest.raises(MissingExtraError, match=r"pip install 'glove_estimators\[fast\]'"):
         set_lookup_backend("numba")
     assert lookup_backend() in ("numpy", "numba")  # the refused choice changed nothing
 

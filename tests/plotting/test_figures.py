@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 from matplotlib.image import imread
 
-from glove_estimators import comparison_pipelines, simulate_session
+from glove_estimators import MissingExtraError, comparison_pipelines, simulate_session
 from glove_estimators.evaluation import calibrated_frame
 from glove_estimators.plotting import (
     plot_abduction_traces, plot_coupling_tables, plot_hand_postures, plot_isosurface, plot_regression_fit,
@@ -141,5 +141,5 @@ def test_refusals_name_what_is_wrong(session, call, message):
 
 def test_a_missing_matplotlib_names_the_extra_to_install(monkeypatch):
     monkeypatch.setitem(sys.modules, "matplotlib.figure", None)
-    with pytest.raises(ImportError, match=r"pip install glove_estimators\[plot\]"):
+    with pytest.raises(MissingExtraError, match=r"pip install 'glove_estimators\[plot\]'"):
         plot_hand_postures({"flat": pd.DataFrame({"index_mpj": [0.0]})})
