@@ -150,7 +150,9 @@ def test_backend_choice_is_checked(monkeypatch):
     assert set(LOOKUP_BACKENDS) == {"auto", "numpy", "numba"}
     with pytest.raises(ValueError, match="backend must be one of"):
         set_lookup_backend("cuda")
-    monkeypatch.setitem(sys.modules, "numba", None)  # as if the fast extra were not installed
+    # As if the fast extra were not installed: not found, and not importable.
+    monkeypatch.setattr(_lut, "numba_available", lambda: False)
+    monkeypatch.setitem(sys.modules, "numba", None)
     with pytest.raises(MissingExtraError, match=r"pip install 'glove_estimators\[fast\]'"):
         set_lookup_backend("numba")
     assert lookup_backend() in ("numpy", "numba")  # the refused choice changed nothing
