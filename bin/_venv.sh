@@ -37,8 +37,8 @@ _venv_pip() {
     [ -f "$VENV_LOG" ] && start=$(($(wc -l < "$VENV_LOG") + 1))
     echo "=== $(date -u '+%Y-%m-%d %H:%M:%S UTC') pip $*" >> "$VENV_LOG"
     if ! .venv/bin/python -m pip --disable-pip-version-check "$@" >> "$VENV_LOG" 2>&1; then
-        echo "error: $what failed; pip's output is in $VENV_LOG" >&2
-        tail -n "+$start" "$VENV_LOG" | grep -m 3 '^ERROR' >&2 || true
+        echo "error: $what failed; pip's output is in $VENV_LOG, ending:" >&2
+        tail -n "+$start" "$VENV_LOG" | grep -v '^[[:space:]]*$' | tail -n 1 | sed 's/^/  /' >&2
         return 1
     fi
 }
