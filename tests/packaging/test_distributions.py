@@ -5,6 +5,7 @@ isolation, so it needs no network beyond the package index pip already uses for
 the wheel's dependencies.
 """
 
+import fnmatch
 import json
 import os
 import re
@@ -21,9 +22,9 @@ import glove_estimators
 
 ROOT = Path(__file__).resolve().parents[2]
 NAME = f"glove_estimators-{glove_estimators.__version__}"
-# What a checkout may hold beside the sources, and no distribution may carry.
-LOCAL_ONLY = (".git", ".venv", "build", "dist", "*.egg-info", ".hypothesis", ".pytest_cache", "demo-output",
-              "__pycache__", "docs/_build")
+# What a checkout may hold beside the sources, and no distribution may carry: names anywhere, paths from the top.
+LOCAL_NAMES = (".git", ".venv", "build", "dist", "*.egg-info", ".hypothesis", ".pytest_cache", "__pycache__")
+LOCAL_PATHS = ("demo-output", "docs/_build", "docs/auto_examples", "docs/gen_modules")
 SHIPPED_TREES = ("tests", "docs", "examples", "benchmarks")
 
 pytestmark = pytest.mark.slow
@@ -40,21 +41,31 @@ def _clean_env():
     return {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV")}
 
 
+def _is_local(relative: str) -> bool:
+    parts = relative.split("/")
+    return (any(fnmatch.fnmatch(part, name) for part in parts for name in LOCAL_NAMES)
+            or any(relative == path or relative.startswith(path + "/") for path in LOCAL_PATHS))
+
+
 def _source_files(tree: Path, top: str) -> set[str]:
-    files = set()
-    for path in (tree / top).rglob("*"):
-        relative = path.relative_to(tree)
-        if path.is_file() and "__pycache__" not in relative.parts and not str(relative).startswith("docs/_build"):
-            files.add(relative.as_posix())
-    return files
+    relative = (path.relative_to(tree).as_posix() for path in (tree / top).rglob("*") if path.is_file())
+    return {name for name in relative if not _is_local(name)}
+
+
+def _copy_sources(tree: Path, copy: Path) -> None:
+    def ignore(folder, names):
+        return [n for n in names if _is_local((Path(folder) / n).relative_to(tree).as_posix())]
+
+    shutil.copytree(tree, copy, ignore=ignore)
 
 
 @pytest.fixture(scope="module")
 def dists(tmp_path_factory):
     """Wheel and sdist built from a copy of the checkout, with build junk planted in it."""
     tree = tmp_path_factory.mktemp("source") / "glove_estimators"
-    shutil.copytree(ROOT, tree, ignore=shutil.ignore_patterns(*LOCAL_ONLY))
-    for junk in ("docs/_build/html/index.html", "tests/__pycache__/stale.cpython-311.pyc", "demo-output/x.csv",
+    _copy_sources(ROOT, tree)
+    for junk in ("docs/_build/html/index.html", "docs/auto_examples/index.rst", "docs/gen_modules/x.rst",
+                 "tests/__pycache__/stale.cpython-311.pyc", "demo-output/x.csv",
                  "glove_estimators/__pycache__/stale.cpython-311.pyc"):
         (tree / junk).parent.mkdir(parents=True, exist_ok=True)
         (tree / junk).write_text("junk")
@@ -95,8 +106,8 @@ def test_the_sdist_holds_tests_docs_examples_benchmarks_and_the_licence(dists):
     for required in ("LICENSE", "README.md", "pyproject.toml", "MANIFEST.in", "glove_estimators/py.typed",
                      "bin/test", "bin/demo", "bin/_venv.sh", ".ci/run", "conftest.py"):
         assert required in names
-    junk = [n for n in names if "__pycache__" in n or n.startswith(("docs/_build", "demo-output", ".venv"))]
-    assert junk == []
+    # setuptools puts its own egg-info in every sdist; nothing else local may follow.
+    assert [n for n in names if _is_local(n) and not n.startswith("glove_estimators.egg-info")] == []
     assert "License-Expression: BSD-3-Clause" in pkg_info
 
 
