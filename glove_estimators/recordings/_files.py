@@ -28,21 +28,30 @@ or ``"y"``), its ``dtype`` and, where the frame's name differs from the CSV's,
 ``frame_name``. The index entry also says whether it was a ``range``; a
 categorical entry lists its ``categories`` and whether they are ``ordered``.
 The reader restores every dtype from it and checks the CSV against it.
+
+A ``.parquet`` recording is one file: the same columns under the same names,
+each in the Arrow type of its dtype (float16 as float32, text and categories
+as strings), and the sidecar's JSON in the file's key-value metadata under
+``glove_estimators.recording``. It reads back with the same values and dtypes
+as the CSV.
 """
 
 from __future__ import annotations
 
 import copy
 import csv
+import io
 import json
 import math
 import os
+import warnings
 from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
 
+from .._extras import import_extra
 from ..hand._layouts import FINGERS, LAYOUTS, PAIRS, get_layout
 from ..protocol._labels import LABEL_COLUMNS, MOTIONS, LabelError, check_labels
 
@@ -60,14 +69,16 @@ class RecordingError(ValueError):
     The message names the file, the row and the column to blame where there
     is one, and says how to fix the problem when it can. The same facts are in
     the attributes ``path``, ``line`` (the 1-based line of the file, a CSV's
-    header being line 1; None when no line is to blame) and ``column``.
+    header being line 1; None when no line is to blame), ``row`` (the 1-based
+    data row; None when no row is to blame) and ``column``.
     """
 
-    def __init__(self, message, *, path=None, line=None, column=None):
+    def __init__(self, message, *, path=None, line=None, column=None, row=None):
         super().__init__(message)
         self.path = path
         self.line = line
         self.column = column
+        self.row = row
 
 
 class Recording(NamedTuple):
@@ -103,8 +114,8 @@ def recording_paths(path) -> tuple[Path, Path]:
     """
     path = Path(path)
     if path.suffix.lower() not in (".csv", ".json"):
-        raise RecordingError(f"{path}: a recording is a .csv file with a .json sidecar; "
-                             f"name it {path.name}.csv", path=path)
+        raise RecordingError(f"{path}: a recording is a .csv file with a .json sidecar, or a .parquet file; "
+                             f"name it {path.name}.csv (or {path.name}.parquet)", path=path)
     return path.with_suffix(".csv"), path.with_suffix(".json")
 
 
@@ -118,7 +129,9 @@ def write_recording(path, X, y=None, metadata=None) -> Path:
     ----------
     path : str or os.PathLike
         The CSV (``<name>.csv``) or the sidecar (``<name>.json``); both are
-        written. Existing files are replaced.
+        written. Or ``<name>.parquet``: one Parquet file that holds the
+        sidecar in its key-value metadata (``parquet`` extra, pyarrow). Existing
+        files are replaced.
     X : pandas.DataFrame
         Raw counts, one column per sensor of one glove layout (any order; they
         are written in layout order), with a numeric index that rises strictly:
@@ -138,7 +151,7 @@ def write_recording(path, X, y=None, metadata=None) -> Path:
     Returns
     -------
     pathlib.Path
-        The CSV written.
+        The CSV (or Parquet file) written.
 
     Raises
     ------
@@ -173,38 +186,41 @@ def write_recording(path, X, y=None, metadata=None) -> Path:
     >>> recording.metadata
     {'layout': 'cyberglove_18', 'handedness': 'right', 'sample_rate_hz': 100.0}
     """
-    csv_path, sidecar_path = recording_paths(path)
-    place = _FramePlace(csv_path)
+    parquet = _is_parquet(path)
+    data_path, sidecar_path = (Path(path), None) if parquet else recording_paths(path)
+    if parquet:
+        _import_pyarrow()  # before the checks, so that a missing extra is the first thing said
+    place = _FramePlace(data_path)
     given_attrs = dict(getattr(X, "attrs", {}))
     X, layout_name = _checked_counts(X, metadata, place)
     recorded = _recording_metadata(X, given_attrs, layout_name, metadata, place)
-    index_spec, index_text = _index_column(X.index, place)
-    specs, texts = [index_spec], [index_text]
-    for sensor in X.columns:
-        spec = {"name": sensor, "part": "X", **_dtype_spec(X[sensor], place, sensor)}
-        specs.append(spec)
-        texts.append(_encode(X[sensor], spec))
+    columns = [_index_column(X.index, place)]
+    columns += [({"name": sensor, "part": "X", **_dtype_spec(X[sensor], place, sensor)}, X[sensor])
+                for sensor in X.columns]
     if y is not None:
-        for spec, column in _label_columns(y, X, layout_name, place):
-            specs.append(spec)
-            texts.append(_encode(column, spec))
+        columns += list(_label_columns(y, X, layout_name, place))
+    specs = [spec for spec, _ in columns]
     _check_distinct_names(specs, place)
 
     sidecar = {
         "format": FORMAT_NAME,
         "schema_version": SCHEMA_VERSION,
-        "data_file": csv_path.name,
+        "data_file": data_path.name,
         "n_rows": len(X),
         "metadata": recorded,
     }
     # One line per column keeps a sidecar of dozens of columns readable.
     sidecar_text = (json.dumps(sidecar, indent=2, allow_nan=False)[:-2] + ',\n  "columns": [\n'
                     + ",\n".join("    " + json.dumps(spec) for spec in specs) + "\n  ]\n}\n")
+    if parquet:
+        _write_parquet(data_path, sidecar_text, columns)
+        return data_path
+    texts = [_encode(series, spec) for spec, series in columns]
     lines = [",".join(_quoted(spec["name"]) for spec in specs)]
     lines += [",".join(fields) for fields in zip(*texts)]
-    _replace_file(csv_path, "\n".join(lines) + "\n")
+    _replace_file(data_path, "\n".join(lines) + "\n")
     _replace_file(sidecar_path, sidecar_text)
-    return csv_path
+    return data_path
 
 
 def read_recording(path) -> Recording:
@@ -213,7 +229,8 @@ def read_recording(path) -> Recording:
     Parameters
     ----------
     path : str or os.PathLike
-        The CSV or its sidecar.
+        The CSV or its sidecar, or a ``.parquet`` file (which needs the
+        ``parquet`` extra, pyarrow).
 
     Returns
     -------
@@ -224,32 +241,53 @@ def read_recording(path) -> Recording:
     Raises
     ------
     RecordingError
-        When the sidecar is missing or unreadable, a column is missing (from
-        the header, against the sidecar, or from the sidecar, against the
-        layout), a value does not parse, a sensor column holds NaN, the
-        timestamps are unsorted or duplicated, a label is unknown, a line has
-        too few fields or the file ends early. The message names the file, the
-        CSV line (the header is line 1) with its data row, and the column.
+        When the sidecar is missing, not UTF-8, not JSON or damaged (a key
+        missing, a value of the wrong type, a dtype no recording holds), a
+        column is missing or appears twice (in the header, against the
+        sidecar, or in the sidecar, against the layout), a file is not UTF-8
+        text, a value does not parse or does not fit its dtype (``1e400`` in a
+        float column, ``2**63`` in an int64 one), a sensor column holds NaN,
+        the timestamps are unsorted or duplicated, a label is unknown, a line
+        has too few or too many fields or the file ends early. The message
+        names the file, the CSV line (the header is line 1) with its data row
+        (the row alone in a Parquet file), and the column.
 
     See Also
     --------
     write_recording : the format, and the Examples.
+
+    Notes
+    -----
+    A CSV is parsed by pandas' C parser in the sidecar's dtypes, with the
+    values Python's ``float`` and ``int`` would give. Only when that finds
+    something wrong is the file read again one value at a time, to name the
+    line and the column of the first problem.
     """
+    if _is_parquet(path):
+        return _read_parquet(Path(path))
     csv_path, sidecar_path = recording_paths(path)
     sidecar = _read_sidecar(csv_path, sidecar_path)
+    layout = _sidecar_layout(sidecar, sidecar_path)
     specs = sidecar["columns"]
-    metadata = sidecar["metadata"]
     try:
-        layout = get_layout(metadata.get("layout"))
-    except ValueError as err:
-        raise RecordingError(f"{sidecar_path}: metadata 'layout': {err}", path=sidecar_path) from None
-    sensor_specs = [spec for spec in specs if spec["part"] == "X"]
-    _check_sidecar_sensors(sensor_specs, layout, sidecar_path)
+        return _assemble(_read_csv_fast(csv_path, specs, sidecar["n_rows"]), sidecar, layout, _FastPlace())
+    except _Diagnose:
+        # The row-by-row reader finds the problem and names its line, or reads what the fast one would not vouch for.
+        return _read_csv_rows(csv_path, sidecar, layout)
 
+
+def _read_csv_rows(csv_path, sidecar, layout):
+    """The recording read one value at a time in Python: slow, but it knows the line of every value."""
+    specs = sidecar["columns"]
     texts, lines = _read_csv_fields(csv_path, [spec["name"] for spec in specs], sidecar["n_rows"])
     place = _FilePlace(csv_path, lines)
     values = {spec["name"]: _decode(texts.pop(spec["name"]), spec, place) for spec in specs}
+    return _assemble(values, sidecar, layout, place)
 
+
+def _assemble(values, sidecar, layout, place):
+    """The recording from its decoded columns (by file name), after the checks every reader makes."""
+    specs, metadata = sidecar["columns"], sidecar["metadata"]
     index_spec = specs[0]
     index = pd.Index(values[index_spec["name"]], name=index_spec.get("frame_name"))
     _check_times(index.to_numpy(), place, index_spec["name"])
@@ -280,11 +318,23 @@ class _FilePlace:
         where = str(self.path)
         line = None
         if row is not None:
-            line = self.lines[row]
-            where += f", line {line} (data row {row + 1})"
+            line = self.lines[row] if self.lines is not None else None
+            where += f", line {line} (data row {row + 1})" if line is not None else f", data row {row + 1}"
         if column is not None:
             where += f", column {column!r}"
-        return RecordingError(f"{where}: {problem}", path=self.path, line=line, column=column)
+        return RecordingError(f"{where}: {problem}", path=self.path, line=line, column=column,
+                              row=None if row is None else row + 1)
+
+
+class _Diagnose(Exception):
+    """The fast reader met something it does not vouch for: the row-by-row reader decides."""
+
+
+class _FastPlace:
+    """Where the fast reader finds a problem it hands the file to the row-by-row reader, which names it."""
+
+    def error(self, problem, row=None, column=None):
+        return _Diagnose(problem)
 
 
 class _FramePlace:
@@ -451,7 +501,7 @@ def _index_column(index, place):
     spec = {"name": column, "part": "index", **_dtype_spec(series, place, column),
             "frame_name": name, "range": isinstance(index, pd.RangeIndex)}
     _check_times(series.to_numpy(), place, column)
-    return spec, _encode(series, spec)
+    return spec, series
 
 
 def _label_columns(y, X, layout_name, place):
@@ -549,34 +599,136 @@ def _read_sidecar(csv_path, sidecar_path):
         raise RecordingError(
             f"{csv_path}: no sidecar {sidecar_path.name} beside it. A recording is a CSV with a JSON sidecar "
             f"that holds its metadata and dtypes; write both with write_recording", path=sidecar_path)
+    text = _utf8_text(sidecar_path.read_bytes(), sidecar_path, "sidecar")
     try:
-        sidecar = json.loads(sidecar_path.read_text(encoding="utf-8"))
+        sidecar = json.loads(text)
     except json.JSONDecodeError as err:
         raise RecordingError(f"{sidecar_path}, line {err.lineno}: not valid JSON ({err.msg})",
                              path=sidecar_path, line=err.lineno) from None
+    except RecursionError:
+        raise RecordingError(f"{sidecar_path}: not a recording sidecar (nested too deeply to read)",
+                             path=sidecar_path) from None
+    return _check_sidecar(sidecar, sidecar_path, text)
+
+
+def _utf8_text(data, path, what, header=None):
+    """``data`` decoded as UTF-8; else a RecordingError naming the line (and the CSV column) of the first bad byte."""
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        line = data.count(b"\n", 0, err.start) + 1
+        start_of_line = data.rfind(b"\n", 0, err.start) + 1
+        column = None
+        if header is not None and line > 1:
+            before = data[start_of_line:err.start].decode("utf-8", "replace")
+            position = len(next(csv.reader([before]), [""])) - 1
+            column = header[position] if position < len(header) else None
+        where = f"{path}, line {line}" + (f", column {column!r}" if column is not None else "")
+        raise RecordingError(f"{where}: byte 0x{data[err.start]:02x} is not UTF-8 text; a recording's {what} is "
+                             f"UTF-8. Is it a binary file, or was it saved in another encoding? Save it as UTF-8, or "
+                             f"write the recording again", path=path, line=line, column=column) from None
+
+
+_INTEGER_DTYPES = frozenset(f"{kind}{bits}" for kind in ("int", "uint") for bits in (8, 16, 32, 64))
+_COUNT_DTYPES = _INTEGER_DTYPES | {"float16", "float32", "float64"}
+
+
+def _check_sidecar(sidecar, path, text=None):
+    """The sidecar (or a Parquet file's metadata) if well formed; else a RecordingError naming the key or column."""
+    def damaged(problem, spec=None):
+        column = None if spec is None else spec.get("name")
+        line = _spec_line(text, column) if isinstance(column, str) else None
+        where = f"{path}" + (f", line {line}" if line else "") + (f", column {column!r}" if column is not None else "")
+        return RecordingError(f"{where}: damaged sidecar: {problem}; write the recording again",
+                              path=path, line=line, column=column)
+
     if not isinstance(sidecar, dict) or sidecar.get("format") != FORMAT_NAME:
-        raise RecordingError(f"{sidecar_path}: not a recording sidecar (its 'format' should be {FORMAT_NAME!r})",
-                             path=sidecar_path)
+        raise RecordingError(f"{path}: not a recording sidecar (its 'format' should be {FORMAT_NAME!r})", path=path)
     version = sidecar.get("schema_version")
     if version != SCHEMA_VERSION:
-        raise RecordingError(f"{sidecar_path}: schema_version {version!r}; this glove_estimators reads version "
-                             f"{SCHEMA_VERSION}, upgrade it to read newer files", path=sidecar_path)
-    columns = sidecar.get("columns")
-    well_formed = (isinstance(sidecar.get("n_rows"), int) and isinstance(sidecar.get("metadata"), dict)
-                   and isinstance(columns, list) and columns
-                   and all(isinstance(c, dict) and {"name", "part", "dtype"} <= c.keys() for c in columns)
-                   and columns[0]["part"] == "index"
-                   and all(c["part"] in ("X", "y") for c in columns[1:])
-                   and len({c["name"] for c in columns}) == len(columns))
-    if not well_formed:
-        raise RecordingError(f"{sidecar_path}: damaged sidecar: it needs n_rows, metadata and columns, the index "
-                             f"column first, each with a distinct name, a part and a dtype; write the recording again",
-                             path=sidecar_path)
+        raise RecordingError(f"{path}: schema_version {version!r}; this glove_estimators reads version "
+                             f"{SCHEMA_VERSION}, upgrade it to read newer files", path=path)
+    for key, kind in (("n_rows", "a whole number"), ("metadata", "an object"), ("columns", "a list")):
+        if key not in sidecar:
+            raise damaged(f"it lacks the key {key!r}: it needs n_rows, metadata and columns")
+    n_rows, metadata, columns = sidecar["n_rows"], sidecar["metadata"], sidecar["columns"]
+    if isinstance(n_rows, bool) or not isinstance(n_rows, int) or n_rows < 0:
+        raise damaged(f"'n_rows' must be a whole number >= 0, not {n_rows!r}")
+    if not isinstance(metadata, dict):
+        raise damaged(f"'metadata' must be an object, not {type(metadata).__name__}")
+    if metadata.get("handedness") not in ("right", "left"):
+        raise damaged(f"metadata 'handedness' must be 'right' or 'left', not {metadata.get('handedness')!r}")
+    rate = metadata.get("sample_rate_hz")
+    if rate is not None and (isinstance(rate, bool) or not isinstance(rate, (int, float)) or not 0 < rate < math.inf):
+        raise damaged(f"metadata 'sample_rate_hz' must be a positive number or null, not {rate!r}")
+    if not isinstance(columns, list) or not columns:
+        raise damaged("'columns' must be a list of the columns, the index column first")
+    seen = set()
+    for position, spec in enumerate(columns):
+        if not isinstance(spec, dict) or not {"name", "part", "dtype"} <= spec.keys():
+            raise damaged(f"column entry {position} must be an object with a name, a part and a dtype, not {spec!r}")
+        name, part = spec["name"], spec["part"]
+        if not isinstance(name, str):
+            raise damaged(f"column entry {position} has the name {name!r}; a name is a string")
+        if part not in (("index",) if position == 0 else ("X", "y")):
+            raise damaged(f"its part is {part!r}; the first column is the 'index', the others 'X' or 'y'", spec)
+        if name in seen:
+            raise damaged(f"column {name!r} is listed twice, but columns come each with a distinct name", spec)
+        seen.add(name)
+        if not isinstance(spec.get("frame_name", ""), (str, type(None))):
+            raise damaged(f"its frame_name must be a string or null, not {spec['frame_name']!r}", spec)
+        problem = _dtype_problem(spec)
+        if problem:
+            raise damaged(problem, spec)
     return sidecar
 
 
-def _check_sidecar_sensors(sensor_specs, layout, sidecar_path):
-    listed = [spec["name"] for spec in sensor_specs]
+def _dtype_problem(spec):
+    """Why a column's recorded dtype is impossible for its part, or None."""
+    dtype, part = spec["dtype"], spec["part"]
+    if not isinstance(dtype, str):
+        return f"its dtype must be a string such as 'int64', not {dtype!r}"
+    if part in ("index", "X") and dtype not in _COUNT_DTYPES:
+        held = "the sample times or numbers" if part == "index" else "counts"
+        return f"its dtype is {dtype!r}, but the {'index' if part == 'index' else 'sensor column'} holds {held}: " \
+               f"an integer or float dtype"
+    if part == "index" and not isinstance(spec.get("range", False), bool):
+        return f"its 'range' must be true or false, not {spec['range']!r}"
+    if dtype in _COUNT_DTYPES or dtype in ("bool", "object"):
+        return None
+    if dtype == "category":
+        categories = spec.get("categories")
+        if not isinstance(categories, list) or not all(isinstance(c, str) for c in categories) \
+                or len(set(categories)) != len(categories):
+            return "a category column needs 'categories', a list of distinct strings"
+        if not isinstance(spec.get("ordered", False), bool):
+            return f"its 'ordered' must be true or false, not {spec['ordered']!r}"
+        return None
+    try:
+        is_text = isinstance(pd.api.types.pandas_dtype(dtype), pd.StringDtype)
+    except (TypeError, ValueError, ImportError):
+        is_text = False
+    if not is_text:
+        return (f"its dtype {dtype!r} is none a recording holds: int8..int64, uint8..uint64, float16..float64, "
+                f"bool, category, object or a pandas string dtype")
+    return None
+
+
+def _spec_line(text, name):
+    """The line of the sidecar that describes column ``name`` (the writer puts one column on a line), or None."""
+    if text is None:
+        return None
+    needle = f'"name": {json.dumps(name)}'
+    return next((number for number, line in enumerate(text.splitlines(), start=1) if needle in line), None)
+
+
+def _sidecar_layout(sidecar, sidecar_path):
+    """The layout the sidecar names, after checking that its sensor columns are exactly the layout's."""
+    try:
+        layout = get_layout(sidecar["metadata"].get("layout"))
+    except ValueError as err:
+        raise RecordingError(f"{sidecar_path}: metadata 'layout': {err}", path=sidecar_path) from None
+    listed = [spec["name"] for spec in sidecar["columns"] if spec["part"] == "X"]
     for sensor in layout.names:
         if sensor not in listed:
             raise RecordingError(f"{sidecar_path}: the sensor column {sensor!r} of layout {layout.name!r} is not "
@@ -585,18 +737,143 @@ def _check_sidecar_sensors(sensor_specs, layout, sidecar_path):
         if name not in layout:
             raise RecordingError(f"{sidecar_path}: column {name!r} is listed as a sensor but layout "
                                  f"{layout.name!r} has no such sensor", path=sidecar_path, column=name)
+    return layout
+
+
+# pandas before 3.1 parses floats correctly rounded (as float() does) only with this converter.
+_EXACT_FLOATS = {} if tuple(int(part) for part in pd.__version__.split(".")[:2]) >= (3, 1) else {
+    "float_precision": "round_trip"}
+
+
+def _read_csv_fast(csv_path, specs, n_rows):
+    """The CSV's columns (by file name) through pandas' C parser, decoded as the sidecar says.
+
+    Gives the values the row-by-row reader gives, or raises _Diagnose for
+    anything it does not vouch for, from a short line to a value out of range.
+    """
+    try:
+        data = csv_path.read_bytes()
+    except OSError:
+        raise _Diagnose("unreadable") from None
+    if not data.endswith(b"\n"):
+        raise _Diagnose("empty or cut short")
+    try:
+        with io.TextIOWrapper(io.BytesIO(data), encoding="utf-8", newline="") as text:
+            header = next(csv.reader(text, strict=True))
+    except (UnicodeDecodeError, csv.Error, StopIteration):
+        raise _Diagnose("header") from None
+    by_name = {spec["name"]: spec for spec in specs}
+    if len(header) != len(by_name) or set(header) != set(by_name):
+        raise _Diagnose("header")
+    _check_field_counts(data, len(header), n_rows)
+    floats = [name for name in header if by_name[name]["dtype"].startswith("float")]
+    dtypes = {name: "float64" if name in floats else by_name[name]["dtype"]
+              if by_name[name]["dtype"] in _INTEGER_DTYPES else object for name in header}
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # pandas warns where it drops or guesses: never read silently
+            frame = pd.read_csv(io.BytesIO(data), header=0, names=header, dtype=dtypes,
+                                na_values={name: [""] for name in floats}, keep_default_na=False,
+                                skip_blank_lines=False, index_col=False, encoding="utf-8", engine="c", **_EXACT_FLOATS)
+    except (ValueError, TypeError, OverflowError, UnicodeError, Warning):
+        raise _Diagnose("pandas") from None
+    if len(frame) != n_rows:
+        raise _Diagnose("rows")
+    values = {name: _decode_fast(frame[name], by_name[name]) for name in header}
+    infinite = [name for name in floats if np.isinf(values[name]).any()]
+    if infinite:
+        _check_infinity_words(data, header, infinite, values)
+    return values
+
+
+def _check_field_counts(data, n_fields, n_rows):
+    """Raise _Diagnose unless every line of the CSV has ``n_fields`` fields and every quote is RFC 4180's.
+
+    pandas fills a short line with empty fields, which a float column takes
+    for NaN; counting the separators outside quotes catches it. pandas itself
+    refuses a long line, so the total can only come out right if every line
+    has its ``n_fields - 1`` commas.
+    """
+    if b'"' not in data:
+        n_commas = data.count(b",")
+    else:
+        raw = np.frombuffer(data, np.uint8)
+        quotes = np.flatnonzero(raw == ord('"'))
+        if len(quotes) % 2:
+            raise _Diagnose("quotes")
+        opens, closes = quotes[0::2], quotes[1::2]
+        escaped = closes[:-1] + 1 == opens[1:]  # '""' inside a quoted field
+        starts = opens[np.concatenate([[True], ~escaped])]
+        ends = closes[np.concatenate([~escaped, [True]])]
+        before = raw[np.maximum(starts - 1, 0)]
+        after = raw[np.minimum(ends + 1, len(raw) - 1)]
+        separators = np.array([ord(","), ord("\n"), ord("\r")], np.uint8)
+        if not (np.isin(before, separators) | (starts == 0)).all() or not np.isin(after, separators).all():
+            raise _Diagnose("quotes")
+        commas = np.flatnonzero(raw == ord(","))
+        n_commas = int(np.count_nonzero(np.searchsorted(quotes, commas) % 2 == 0))
+    if n_commas != (n_rows + 1) * (n_fields - 1):
+        raise _Diagnose("field count")
+
+
+def _decode_fast(series, spec):
+    """One column from pandas in the sidecar's dtype; the same values as :func:`_decode`, or _Diagnose."""
+    dtype = spec["dtype"]
+    if dtype in _INTEGER_DTYPES:
+        values = series.to_numpy()
+        if values.dtype != dtype:
+            raise _Diagnose(dtype)
+        return values
+    if dtype.startswith("float"):
+        wide = series.to_numpy()
+        if wide.dtype != np.float64:
+            raise _Diagnose(dtype)
+        if dtype == "float64":
+            return wide
+        with np.errstate(over="ignore"):
+            narrow = wide.astype(dtype)
+        if (np.isinf(narrow) & np.isfinite(wide)).any():
+            raise _Diagnose("overflow")
+        return narrow
+    texts = series.to_numpy(dtype=object)
+    if dtype == "bool":
+        true = texts == "True"
+        if not (true | (texts == "False")).all():
+            raise _Diagnose("bool")
+        return true
+    if dtype == "category":
+        categories = spec["categories"]
+        values = pd.Categorical(texts, categories=categories, ordered=spec.get("ordered", False))
+        unknown = values.codes == -1
+        if "" not in categories:
+            unknown &= texts != ""
+        if unknown.any():
+            raise _Diagnose("category")
+        return values
+    if dtype == "object":
+        return texts
+    return pd.array(texts, dtype=pd.api.types.pandas_dtype(dtype))
+
+
+def _check_infinity_words(data, header, columns, values):
+    """An infinite value must be written as one (``inf``); a number too large for a float (``1e400``) is refused."""
+    texts = pd.read_csv(io.BytesIO(data), header=0, names=header, usecols=columns, dtype=object, na_filter=False,
+                        skip_blank_lines=False, index_col=False, encoding="utf-8", engine="c")
+    for column in columns:
+        written = texts[column].to_numpy(dtype=object)[np.isinf(values[column])]
+        if not all(text.strip().lstrip("+-").lower() in _INFINITY_WORDS for text in written):
+            raise _Diagnose("overflow")
 
 
 def _read_csv_fields(csv_path, expected, n_rows):
     """The CSV's text, column by column, and each data row's line number; checks its shape."""
     if not csv_path.is_file():
         raise RecordingError(f"{csv_path}: no such file; its sidecar is there but the data is not", path=csv_path)
-    with open(csv_path, "rb") as raw:
-        size = raw.seek(0, os.SEEK_END)
-        if size:
-            raw.seek(-1, os.SEEK_END)
-        ends_in_newline = size == 0 or raw.read(1) == b"\n"
-    with open(csv_path, encoding="utf-8", newline="") as file:
+    data = csv_path.read_bytes()
+    ends_in_newline = not data or data.endswith(b"\n")
+    first_line = data.split(b"\n", 1)[0].decode("utf-8", "replace")
+    text = _utf8_text(data, csv_path, "CSV", next(csv.reader([first_line]), []))
+    with io.StringIO(text, newline="") as file:
         reader = csv.reader(file, strict=True)
         try:
             header = next(reader, None)
@@ -675,6 +952,8 @@ def _decode(texts, spec, place):
         except ValueError:
             row, text = next((i, t) for i, t in enumerate(texts) if not _parses(parse, t))
             problem = "missing value" if text == "" else f"{text!r} is not {_KIND[dtype.rstrip('0123456789')]}"
+            if parse is _parse_float and text and _parses(float, text):
+                problem = f"{text!r} overflows {dtype}: its magnitude is above {np.finfo(dtype).max:.4g}"
             raise place.error(f"{problem} in a {dtype} column", row, column) from None
         if dtype.startswith(("int", "uint")):
             limits = np.iinfo(dtype)
@@ -682,7 +961,16 @@ def _decode(texts, spec, place):
             if too_big is not None:
                 raise place.error(f"{texts[too_big]} does not fit {dtype} ({limits.min}..{limits.max})",
                                   too_big, column)
-        return np.array(values, dtype=np.float64 if dtype.startswith("float") else dtype).astype(dtype)
+        wide = np.array(values, dtype=np.float64 if dtype.startswith("float") else dtype)
+        with np.errstate(over="ignore"):
+            narrow = wide.astype(dtype)
+        if dtype.startswith("float") and dtype != "float64":
+            overflow = np.flatnonzero(np.isinf(narrow) & np.isfinite(wide))
+            if overflow.size:
+                row = int(overflow[0])
+                raise place.error(f"{texts[row]} overflows {dtype}: its magnitude is above "
+                                  f"{np.finfo(dtype).max:.4g}", row, column)
+        return narrow
     if dtype == "category":
         categories = spec.get("categories", [])
         values = [None if text == "" and "" not in categories else text for text in texts]
@@ -699,10 +987,17 @@ def _decode(texts, spec, place):
 
 
 _KIND = {"float": "a number", "int": "an integer", "uint": "an integer", "bool": "True or False"}
+_INFINITY_WORDS = frozenset(("inf", "infinity"))
 
 
 def _parse_float(text):
-    return float(text) if text else math.nan
+    """float(text), NaN for an empty field; refuses a finite number too large for a float64 (``1e400``)."""
+    if not text:
+        return math.nan
+    value = float(text)
+    if math.isinf(value) and text.strip().lstrip("+-").lower() not in _INFINITY_WORDS:
+        raise ValueError(text)
+    return value
 
 
 def _parse_bool(text):
@@ -733,3 +1028,117 @@ def _as_range_index(index):
     step = int(values[1] - values[0]) if len(values) > 1 else 1
     candidate = pd.RangeIndex(int(values[0]), int(values[0]) + step * len(values), step, name=index.name)
     return candidate if np.array_equal(candidate.to_numpy(), values) else index
+
+
+# --- Parquet ------------------------------------------------------------------
+
+#: The key of a Parquet recording's key-value metadata that holds its sidecar, as JSON.
+PARQUET_METADATA_KEY = "glove_estimators.recording"
+
+
+def _is_parquet(path) -> bool:
+    return Path(path).suffix.lower() == ".parquet"
+
+
+def _import_pyarrow():
+    pyarrow = import_extra("pyarrow", extra="parquet", purpose="Parquet recordings")
+    return pyarrow, import_extra("pyarrow.parquet", extra="parquet", purpose="Parquet recordings")
+
+
+def _arrow_type(pa, dtype):
+    """The Arrow type a column of this sidecar dtype is stored as (float16 as float32, which holds it exactly)."""
+    if dtype in _COUNT_DTYPES or dtype == "bool":
+        return pa.float32() if dtype == "float16" else pa.from_numpy_dtype(np.dtype(dtype))
+    return pa.string()
+
+
+def _write_parquet(path, sidecar_text, columns):
+    pa, pq = _import_pyarrow()
+    arrays = []
+    for spec, series in columns:
+        dtype = spec["dtype"]
+        if dtype == "category":
+            values = [value if isinstance(value, str) else None for value in series.astype(object).tolist()]
+        elif dtype in _COUNT_DTYPES or dtype == "bool":
+            values = series.to_numpy().astype(_arrow_type(pa, dtype).to_pandas_dtype(), copy=False)
+        else:  # text: a missing value is the empty string, as in the CSV
+            values = [value if isinstance(value, str) else "" for value in series.astype(object).tolist()]
+        arrays.append(pa.array(values, type=_arrow_type(pa, dtype)))
+    table = pa.Table.from_arrays(arrays, names=[spec["name"] for spec, _ in columns])
+    table = table.replace_schema_metadata({PARQUET_METADATA_KEY: sidecar_text})
+    partial = path.with_name(path.name + ".partial")
+    pq.write_table(table, partial)
+    os.replace(partial, path)
+
+
+def _read_parquet(path):
+    pa, pq = _import_pyarrow()
+    if not path.is_file():
+        raise RecordingError(f"{path}: no such file", path=path)
+    try:
+        table = pq.read_table(path)
+    except (pa.ArrowException, OSError, ValueError) as err:
+        raise RecordingError(f"{path}: not a readable Parquet file ({err}); write the recording again",
+                             path=path) from None
+    stored = (table.schema.metadata or {}).get(PARQUET_METADATA_KEY.encode())
+    if stored is None:
+        raise RecordingError(f"{path}: a Parquet file without a recording's metadata (key {PARQUET_METADATA_KEY!r}); "
+                             f"write it with write_recording, or read it with pandas.read_parquet", path=path)
+    text = _utf8_text(stored, path, "metadata")
+    try:
+        sidecar = json.loads(text)
+    except (json.JSONDecodeError, RecursionError) as err:
+        raise RecordingError(f"{path}: its recording metadata is not valid JSON ({err})", path=path) from None
+    sidecar = _check_sidecar(sidecar, path, text)
+    layout = _sidecar_layout(sidecar, path)
+    specs = sidecar["columns"]
+    names = table.column_names
+    for name in names:
+        if names.count(name) > 1:
+            raise RecordingError(f"{path}, column {name!r}: appears twice", path=path, column=name)
+        if not any(spec["name"] == name for spec in specs):
+            raise RecordingError(f"{path}, column {name!r}: not in the recording's metadata; a recording's "
+                                 f"columns are those its metadata lists", path=path, column=name)
+    for spec in specs:
+        if spec["name"] not in names:
+            raise RecordingError(f"{path}, column {spec['name']!r}: missing; the recording's metadata lists it",
+                                 path=path, column=spec["name"])
+    if table.num_rows != sidecar["n_rows"]:
+        raise RecordingError(f"{path}: the file has {table.num_rows} rows but its metadata records "
+                             f"{sidecar['n_rows']}; write the recording again", path=path)
+    place = _FilePlace(path, None)
+    values = {spec["name"]: _from_arrow(pa, table.column(spec["name"]), spec, place) for spec in specs}
+    return _assemble(values, sidecar, layout, place)
+
+
+def _from_arrow(pa, column, spec, place):
+    """One Parquet column in the dtype its metadata records; the same values as the CSV reader's."""
+    dtype, name = spec["dtype"], spec["name"]
+    text = dtype not in _COUNT_DTYPES and dtype != "bool"
+    if not (column.type == _arrow_type(pa, dtype) or text and column.type in (pa.string(), pa.large_string())):
+        raise place.error(f"stored as {column.type}, but the recording's metadata says {dtype}: the file was "
+                          f"changed after it was written; write the recording again", column=name)
+    missing = column.is_null().to_numpy(zero_copy_only=False)
+    if not text and missing.any():
+        raise place.error(f"missing value (null) in a {dtype} column", int(np.flatnonzero(missing)[0]), name)
+    values = column.to_numpy(zero_copy_only=False) if column.num_chunks != 1 else column.chunk(0).to_numpy(
+        zero_copy_only=False)
+    if dtype == "float16":
+        narrow = values.astype(np.float16)
+        inexact = np.flatnonzero((narrow.astype(np.float32) != values) & ~np.isnan(values))
+        if inexact.size:
+            row = int(inexact[0])
+            raise place.error(f"{values[row].item()!r} does not fit float16", row, name)
+        return narrow
+    if not text:
+        return values
+    if dtype == "category":
+        categories = spec["categories"]
+        unknown = np.flatnonzero([value is not None and value not in categories for value in values])
+        if unknown.size:
+            row = int(unknown[0])
+            raise place.error(f"{values[row]!r} is not one of the column's categories "
+                              f"{', '.join(map(repr, categories))}", row, name)
+        return pd.Categorical(values, categories=categories, ordered=spec.get("ordered", False))
+    values[missing] = ""
+    return values if dtype == "object" else pd.array(values, dtype=pd.api.types.pandas_dtype(dtype))
