@@ -214,9 +214,13 @@ def read_vendor_log(path, counts=False, return_status=False):
     Raises
     ------
     VendorLogError
-        For a malformed line (naming the file, the line and the field), for a
-        file without samples and, with ``counts=True``, for a column whose
-        values lie on no grid (naming the column).
+        For a malformed line (naming the file, the line and the field): a
+        field that is not a number, a number out of range (an angle beyond
+        ±2π radians, ``1e400``, a switch flag other than 0 or 1, a date that
+        does not exist), a last line cut short (it does not end in a line
+        break), a byte that is not ASCII text; for a file without samples and,
+        with ``counts=True``, for a column whose values lie on no grid
+        (naming the column).
 
     Examples
     --------
@@ -276,43 +280,76 @@ def _recovered_count_frame(path, radians, index, tolerance):
 
 def _parse_log(path):
     """Times (datetime64[ns]), switch flags, angles (n, 23) in radians and the most decimals printed."""
+    with open(path, "rb") as file:
+        data = file.read()
+    _check_text(path, data)
     times, switch, radians = [], [], []
     decimals = 0
-    with open(path, encoding="ascii", errors="replace") as file:
-        for line_number, line in enumerate(file, start=1):
-            fields = line.split()
-            if not fields:
-                continue
+    lines = data.decode("ascii").splitlines(keepends=True)
+    for line_number, line in enumerate(lines, start=1):
+        fields = line.split()
+        if not fields:
+            continue
 
-            def error(problem, column=None):
-                where = f"{path}, line {line_number}" + (f", field {column!r}" if column else "")
-                return VendorLogError(f"{where}: {problem}", path=path, line=line_number, column=column)
+        def error(problem, column=None):
+            where = f"{path}, line {line_number}" + (f", field {column!r}" if column else "")
+            return VendorLogError(f"{where}: {problem}", path=path, line=line_number, column=column)
 
-            if len(fields) != len(_FIELD_NAMES):
-                raise error(f"{len(fields)} fields where a vendor log line has {len(_FIELD_NAMES)} "
-                            f"(year month day hour minute seconds switch, then 23 angles in radians)")
-            numbers = []
-            for position, (name, text) in enumerate(zip(_FIELD_NAMES, fields)):
-                try:
-                    numbers.append(int(text) if position < 5 or name == "switch" else float(text))
-                except ValueError:
-                    kind = "an integer" if position < 5 or name == "switch" else "a number"
-                    raise error(f"{text!r} is not {kind}", name) from None
-            year, month, day, hour, minute, seconds = numbers[:6]
-            if not 0 <= seconds < 61:
-                raise error(f"seconds {seconds!r} outside 0..61", "seconds")
+        if len(fields) != len(_FIELD_NAMES):
+            raise error(f"{len(fields)} fields where a vendor log line has {len(_FIELD_NAMES)} "
+                        f"(year month day hour minute seconds switch, then 23 angles in radians)")
+        if line_number == len(lines) and not line.endswith(("\n", "\r")):
+            raise error(f"the last line does not end in a line break: the capture was cut short, perhaps inside "
+                        f"its last number ({fields[-1]!r}). Delete the partial line, or end it with a line break "
+                        f"if it is whole", _FIELD_NAMES[-1])
+        numbers = []
+        for position, (name, text) in enumerate(zip(_FIELD_NAMES, fields)):
             try:
-                start_of_minute = datetime(year, month, day, hour, minute)
-            except ValueError as err:
-                raise error(f"no such date and time ({err})", "year") from None
-            times.append(np.datetime64(start_of_minute, "ns") + np.timedelta64(round(seconds * 1e9), "ns"))
-            switch.append(numbers[6])
-            radians.append(numbers[7:])
-            for text in fields[7:]:
-                point = text.find(".")
-                if point >= 0 and "e" not in text.lower():
-                    decimals = max(decimals, len(text) - point - 1)
+                numbers.append(int(text) if position < 5 or name == "switch" else float(text))
+            except ValueError:
+                kind = "an integer" if position < 5 or name == "switch" else "a number"
+                raise error(f"{text!r} is not {kind}", name) from None
+            if position >= 7 and not abs(numbers[-1]) <= _MAX_RADIANS:
+                raise error(f"{text!r} is no joint angle in radians: a vendor angle lies within "
+                            f"±{_MAX_RADIANS:.4g} (2π); the field is damaged", name)
+        year, month, day, hour, minute, seconds = numbers[:6]
+        if not 0 <= seconds < 61:
+            raise error(f"seconds {seconds!r} outside 0..61", "seconds")
+        if numbers[6] not in (0, 1):
+            raise error(f"switch {numbers[6]!r} is not a flag (0 or 1)", "switch")
+        try:
+            start_of_minute = datetime(year, month, day, hour, minute)
+        except (ValueError, OverflowError) as err:
+            raise error(f"no such date and time ({err})", "year") from None
+        times.append(np.datetime64(start_of_minute, "ns") + np.timedelta64(round(seconds * 1e9), "ns"))
+        switch.append(numbers[6])
+        radians.append(numbers[7:])
+        for text in fields[7:]:
+            point = text.find(".")
+            if point >= 0 and "e" not in text.lower():
+                decimals = max(decimals, len(text) - point - 1)
     if not times:
         raise VendorLogError(f"{path}: no samples; a vendor log has one line per sample", path=path)
     return (np.array(times, dtype="datetime64[ns]"), np.array(switch, dtype=np.int64),
             np.array(radians, dtype=float), decimals)
+
+
+#: The largest magnitude of a vendor angle: a joint turns less than a full circle.
+_MAX_RADIANS = 2 * np.pi
+# The bytes of a text log: printable ASCII, tab, line feed, vertical tab, form feed, carriage return.
+_TEXT_BYTES = bytes(range(32, 127)) + b"\t\n\x0b\x0c\r"
+
+
+def _check_text(path, data):
+    """Refuse a log that is not ASCII text, naming the line and the field of the first other byte."""
+    if not data.translate(None, _TEXT_BYTES):
+        return
+    bad = next(i for i, byte in enumerate(data) if byte not in _TEXT_BYTES)
+    line = data.count(b"\n", 0, bad) + 1
+    before = data[data.rfind(b"\n", 0, bad) + 1:bad]
+    position = len(before.split()) - (0 if not before or before[-1:].isspace() else 1)
+    column = _FIELD_NAMES[position] if position < len(_FIELD_NAMES) else None
+    where = f"{path}, line {line}" + (f", field {column!r}" if column else "")
+    raise VendorLogError(f"{where}: byte 0x{data[bad]:02x} is not text; a vendor log is ASCII text, one line per "
+                         f"sample. Is this the capture tool's binary format, or a damaged copy?",
+                         path=path, line=line, column=column)
