@@ -5,8 +5,8 @@ from ._emulator import (
 )
 from ._live import LiveCalibrator, MotionStep, record_session, stream_calibrated
 from ._source import (
-    CyberGloveSource, DG5Source, GloveCommandError, GloveDisconnected, GloveError, GloveNotPluggedIn,
-    GloveTimeout, SourceCounters,
+    CyberGloveSource, DG5Source, GloveCommandError, GloveDisconnected, GloveError, GloveNoisyLine,
+    GloveNotPluggedIn, GloveTimeout, SourceCounters,
 )
 from .protocols import (
     CommandEcho, CyberGloveParser, DG5Parser, Frames, GloveErrorReply, Info, ParserCounters,
@@ -17,7 +17,7 @@ from .protocols import (
 __all__ = [
     "LiveCalibrator", "MotionStep", "record_session", "stream_calibrated",
     "CyberGloveSource", "DG5Source", "GloveCommandError", "GloveDisconnected", "GloveError",
-    "GloveNotPluggedIn", "GloveTimeout", "SourceCounters",
+    "GloveNoisyLine", "GloveNotPluggedIn", "GloveTimeout", "SourceCounters",
     "FaultConfig", "FaultEvent", "GloveEmulator", "apply_framing_fault", "frame_numbers",
     "numbered_frames",
     "CommandEcho", "CyberGloveParser", "DG5Parser", "Frames", "GloveErrorReply", "Info",

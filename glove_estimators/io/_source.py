@@ -41,6 +41,10 @@ class GloveTimeout(GloveError, TimeoutError):
     """The glove did not answer, or stopped sending, within the timeout and its retries."""
 
 
+class GloveNoisyLine(GloveError):
+    """The glove answered, but its replies arrived damaged (or as error replies) on every try: a noisy line."""
+
+
 class GloveNotPluggedIn(GloveError):
     """The interface box reports that the sensor glove is not plugged in (``eg``)."""
 
@@ -69,6 +73,10 @@ class SourceCounters:
         Error replies from the glove.
     timeouts : int
         Waits that ran out (each followed by a retry, or by :class:`GloveTimeout`).
+    replies_damaged : int
+        Polled replies that arrived damaged, or as an error reply, and were
+        asked for again at once (each followed by a retry, or by
+        :class:`GloveNoisyLine`).
     samples_missed : int
         Samples the glove took that never arrived, counted from the gaps in
         its timestamp (CyberGlove streaming with ``timestamp=True``; else 0).
@@ -87,6 +95,7 @@ class SourceCounters:
     timeouts: int
     samples_missed: int = 0
     peak_backlog: int = 0
+    replies_damaged: int = 0
 
 
 class _PortReader:
@@ -131,6 +140,7 @@ class _SerialSource:
         self._blocks: deque = deque()
         self._n_buffered = 0
         self._timeouts = 0
+        self._replies_damaged = 0
         self._samples_missed = 0
         self._peak_backlog = 0
         self._closed = False
@@ -183,7 +193,8 @@ class _SerialSource:
         return SourceCounters(frames_received=parsed.records_ok, bytes_received=parsed.bytes_in,
                               bytes_dropped=parsed.bytes_dropped, records_dropped=parsed.records_dropped,
                               glove_errors=parsed.glove_errors, timeouts=self._timeouts,
-                              samples_missed=self._samples_missed, peak_backlog=self._peak_backlog)
+                              samples_missed=self._samples_missed, peak_backlog=self._peak_backlog,
+                              replies_damaged=self._replies_damaged)
 
     def read(self, n_frames: int, return_meta: bool = False):
         """Read exactly ``n_frames`` frames.
@@ -207,7 +218,7 @@ class _SerialSource:
 
         Raises
         ------
-        GloveTimeout, GloveNotPluggedIn, GloveDisconnected
+        GloveTimeout, GloveNoisyLine, GloveNotPluggedIn, GloveDisconnected
         """
         self._check_open()
         if int(n_frames) != n_frames or n_frames < 0:
@@ -340,9 +351,15 @@ class _SerialSource:
             if self._read_raw(_QUIET):
                 quiet_since = time.monotonic()
 
-    def _wait_for(self, ready, what: str, on_attempt=None):
-        """Receive until ``ready()`` gives something; retry ``self.retries`` times, then time out."""
+    def _wait_for(self, ready, what: str, on_attempt=None, damaged=None):
+        """Receive until ``ready()`` gives something; retry ``self.retries`` times, then fail.
+
+        An attempt ends when its timeout runs out, or as soon as ``damaged()``
+        says the reply came and is unusable: the glove answered, so waiting
+        longer would only delay the retry.
+        """
         attempts = self.retries + 1
+        n_damaged = 0
         for attempt in range(attempts):
             if on_attempt is not None:
                 on_attempt(attempt)
@@ -351,13 +368,23 @@ class _SerialSource:
                 found = ready()
                 if found:
                     return found
+                if damaged is not None and damaged():
+                    n_damaged += 1
+                    self._replies_damaged += 1
+                    break
                 left = deadline - time.monotonic()
                 if left <= 0:
+                    self._timeouts += 1
                     break
                 self._receive(left)
-            self._timeouts += 1
+        tried = f"{attempts} attempt{'s' * (attempts > 1)}"
+        if n_damaged > 1 or n_damaged == attempts:
+            raise GloveNoisyLine(
+                f"{what} from the {self._glove_name} on {self.url!r} that arrived whole: it answered, but "
+                f"{n_damaged} of {tried} came damaged or as an error reply. A noisy line: check the cable and "
+                f"its connectors, keep it away from motors and power leads, or allow more retries (retries=)")
         raise GloveTimeout(f"{what} from the {self._glove_name} on {self.url!r} within {self.timeout:g} s, "
-                           f"{attempts} attempt{'s' * (attempts > 1)}; check that it is powered, connected "
+                           f"{tried}; check that it is powered, connected "
                            f"and set to {self._baudrate} baud 8N1")
 
     def _wait_for_batch(self, chunk_size: int | None) -> int:
@@ -368,8 +395,21 @@ class _SerialSource:
 
     def _wait_for_frames(self) -> None:
         before = self._parser.records_ok
-        what = "no frame arrived" if self._streaming else "no reply to G"
-        self._wait_for(lambda: self._parser.records_ok > before, what, self._request_frames)
+        if self._streaming:
+            self._wait_for(lambda: self._parser.records_ok > before, "no frame arrived", self._request_frames)
+            return
+        # A polled reply is one record: the parser's count of lost records, or of error replies, rising
+        # after the request says that the reply came damaged, so the request is sent again at once.
+        asked = {}
+
+        def request(attempt):
+            asked.update(lost=self._parser.records_dropped, errors=self._parser.glove_errors)
+            self._request_frames(attempt)
+
+        def damaged():
+            return self._parser.records_dropped > asked["lost"] or self._parser.glove_errors > asked["errors"]
+
+        self._wait_for(lambda: self._parser.records_ok > before, "no reply to G", request, damaged)
 
     def _take_arrays(self, n_frames: int):
         """Remove ``n_frames`` buffered frames: counts (wire dtype), receive times, metadata."""
@@ -443,6 +483,9 @@ class CyberGloveSource(_SerialSource):
         longer than the sample period.
     retries : int, default=2
         Retries (command resent, stream restarted) before :class:`GloveTimeout`.
+        In poll mode a reply that arrives damaged is asked for again at once,
+        without waiting out the timeout; when the retries run out that way,
+        :class:`GloveNoisyLine` is raised instead.
     serial_options : dict, optional
         Extra keyword arguments for ``serial_for_url``; the line settings
         default to the protocol's (115200 baud, 8N1, no flow control).
@@ -461,6 +504,8 @@ class CyberGloveSource(_SerialSource):
     ------
     GloveTimeout
         The glove did not answer the handshake.
+    GloveNoisyLine
+        In poll mode, the glove's replies kept arriving damaged.
     GloveNotPluggedIn
         The interface box answers ``eg``: no sensor glove plugged in.
     GloveDisconnected
