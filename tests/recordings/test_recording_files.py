@@ -1,19 +1,25 @@
-"""Recordings as CSV + JSON sidecar: exact round trips, and every refusal."""
+"""Recordings as CSV + JSON sidecar (and Parquet): exact round trips, and every refusal."""
 
+import importlib.util
 import json
 
 import numpy as np
 import pandas as pd
 import pytest
+from pathlib import Path
 from hypothesis import given
 from hypothesis import strategies as st
 
 from glove_estimators.hand._layouts import get_layout
+from glove_estimators.recordings import _files
 from glove_estimators.recordings._files import (
     NOMINAL_PREFIX, Recording, RecordingError, read_recording, recording_paths, write_recording,
 )
 
 SENSORS_18 = get_layout("cyberglove_18").names
+#: Every round trip runs on both formats; Parquet needs pyarrow (the parquet extra, in the test extra).
+FORMATS = pytest.mark.parametrize("suffix", [".csv", pytest.param(".parquet", marks=pytest.mark.skipif(
+    importlib.util.find_spec("pyarrow") is None, reason="pyarrow (the parquet extra) is not installed"))])
 SENSORS_22 = get_layout("cyberglove_22").names
 
 
@@ -54,8 +60,8 @@ def assert_bitwise_equal(got, expected):
         np.testing.assert_array_equal(got.index.to_numpy().view("u8"), expected.index.to_numpy().view("u8"))
 
 
-def round_trip(tmp_path, X, y=None, metadata=None, name="session.csv"):
-    path = write_recording(tmp_path / name, X, y, metadata)
+def round_trip(tmp_path, X, y=None, metadata=None, name="session.csv", suffix=None):
+    path = write_recording(tmp_path / (name if suffix is None else Path(name).stem + suffix), X, y, metadata)
     recording = read_recording(path)
     assert isinstance(recording, Recording)
     assert_bitwise_equal(recording.X, X)
@@ -71,117 +77,131 @@ def round_trip(tmp_path, X, y=None, metadata=None, name="session.csv"):
 TRICKY_FLOATS = [0.1 + 0.2, 1e-300, 5e-324, -0.0, 1e300, 123456789.12345679, 2.0 ** 0.5, -7.0, 1 / 3]
 
 
-def test_float64_counts_keep_every_bit(tmp_path):
+@FORMATS
+def test_float64_counts_keep_every_bit(tmp_path, suffix):
     X = counts_frame(len(TRICKY_FLOATS), dtype="float64")
     X["index_mpj"] = TRICKY_FLOATS
     X.index = pd.Index(np.cumsum(TRICKY_FLOATS[:1] + [1 / 3] * (len(X) - 1)), name="time_s")
-    path, recording = round_trip(tmp_path, X)
+    path, recording = round_trip(tmp_path, X, suffix=suffix)
     assert np.signbit(recording.X["index_mpj"].iloc[3])
-    assert "0.30000000000000004" in path.read_text()
+    if suffix == ".csv":
+        assert "0.30000000000000004" in path.read_text()
 
 
-def test_float32_counts_come_back_float32(tmp_path):
+@FORMATS
+def test_float32_counts_come_back_float32(tmp_path, suffix):
     X = counts_frame(4, dtype="float32")
     X["thumb_mpj"] = np.array([0.1, 1e-40, 3.4e38, -2.5], dtype=np.float32)
-    _, recording = round_trip(tmp_path, X)
+    _, recording = round_trip(tmp_path, X, suffix=suffix)
     assert recording.X["thumb_mpj"].dtype == np.float32
 
 
+@FORMATS
 @pytest.mark.parametrize("dtype", ["int64", "int16", "uint8", "float64", "float32"])
-def test_count_dtypes(tmp_path, dtype):
-    _, recording = round_trip(tmp_path, counts_frame(6, dtype=dtype))
+def test_count_dtypes(tmp_path, suffix, dtype):
+    _, recording = round_trip(tmp_path, counts_frame(6, dtype=dtype), suffix=suffix)
     assert (recording.X.dtypes == np.dtype(dtype)).all()
 
 
-def test_labels_with_nan_angles_and_empty_strings(tmp_path):
+@FORMATS
+def test_labels_with_nan_angles_and_empty_strings(tmp_path, suffix):
     X = counts_frame(6)
     y = labels_frame(X)
-    path, recording = round_trip(tmp_path, X, y)
+    path, recording = round_trip(tmp_path, X, y, suffix=suffix)
     assert recording.y["pair"].iloc[0] == "" and recording.y["finger"].iloc[2] == "ring"
     assert recording.y["repetition"].dtype == np.int64
     assert np.isnan(recording.y["index_mpj"].iloc[0])
-    header = path.read_text().splitlines()[0].split(",")
+    header = (path.read_text().splitlines()[0].split(",") if suffix == ".csv" else
+              __import__("pyarrow.parquet").parquet.read_schema(path).names)
     assert header[0] == "time_s"
     assert tuple(header[1:19]) == SENSORS_18
     assert header[19:] == ["motion", "pair", "finger", "repetition", NOMINAL_PREFIX + "index_mpj",
                            NOMINAL_PREFIX + "middle_index_abduction", "true_index_mpj"]
 
 
-def test_object_and_categorical_labels(tmp_path):
+@FORMATS
+def test_object_and_categorical_labels(tmp_path, suffix):
     X = counts_frame(5)
     y = labels_frame(X)
     y["motion"] = y["motion"].astype("category")
     y["pair"] = y["pair"].astype(object)
     y["finger"] = pd.Categorical(y["finger"], categories=["", "index", "middle", "ring", "pinky"], ordered=True)
-    _, recording = round_trip(tmp_path, X, y)
+    _, recording = round_trip(tmp_path, X, y, suffix=suffix)
     assert isinstance(recording.y["motion"].dtype, pd.CategoricalDtype)
     assert recording.y["pair"].dtype == object
 
 
-def test_missing_label_strings_are_written_as_empty(tmp_path):
+@FORMATS
+def test_missing_label_strings_are_written_as_empty(tmp_path, suffix):
     X = counts_frame(3)
     y = labels_frame(X)
     y["pair"] = pd.Series([None, "index_middle", None], index=X.index, dtype=object)
     y["motion"] = ["free", "zero_left", "free"]
-    path = write_recording(tmp_path / "session.csv", X, y)
+    path = write_recording(tmp_path / f"session{suffix}", X, y)
     assert read_recording(path).y["pair"].tolist() == ["", "index_middle", ""]
 
 
-def test_text_needing_quotes(tmp_path):
+@FORMATS
+def test_text_needing_quotes(tmp_path, suffix):
     X = counts_frame(4)
     y = labels_frame(X)
     y["note"] = ["a,b", 'say "hi"', "two\nlines\x00", "carriage\rreturn, ü"]
-    _, recording = round_trip(tmp_path, X, y)
+    _, recording = round_trip(tmp_path, X, y, suffix=suffix)
     assert recording.y["note"].iloc[3] == "carriage\rreturn, ü"
 
 
+@FORMATS
 @pytest.mark.parametrize("index", [
     pd.RangeIndex(4),
     pd.RangeIndex(10, 18, 2, name="sample"),
     pd.Index([3, 7, 8, 100], name="frame_number"),
     pd.Index([0.0, 0.016, 0.032, 0.048]),
 ])
-def test_index_kinds(tmp_path, index):
+def test_index_kinds(tmp_path, suffix, index):
     X = counts_frame(4, index=index)
-    _, recording = round_trip(tmp_path, X, labels_frame(X))
+    _, recording = round_trip(tmp_path, X, labels_frame(X), suffix=suffix)
     assert type(recording.X.index) is type(index)
     assert recording.X.index.name == index.name
 
 
-def test_22_sensor_layout_and_column_order(tmp_path):
+@FORMATS
+def test_22_sensor_layout_and_column_order(tmp_path, suffix):
     X = counts_frame(3, sensors=SENSORS_22)
     shuffled = X[list(reversed(SENSORS_22))]
-    path = write_recording(tmp_path / "session.csv", shuffled)
+    path = write_recording(tmp_path / f"session{suffix}", shuffled)
     recording = read_recording(path)
     assert_bitwise_equal(recording.X, X)
     assert recording.metadata["layout"] == "cyberglove_22"
 
 
-def test_metadata_and_attrs(tmp_path):
+@FORMATS
+def test_metadata_and_attrs(tmp_path, suffix):
     X = counts_frame(4)
     X.attrs = {"subject": "su01", "handedness": "left"}
     metadata = {"sample_rate_hz": np.float64(62.5), "session": {"day": 2, "notes": ["calm"]}, "gain": np.int64(3)}
-    path, recording = round_trip(tmp_path, X, metadata=metadata)
+    path, recording = round_trip(tmp_path, X, metadata=metadata, suffix=suffix)
     expected = {"subject": "su01", "handedness": "left", "sample_rate_hz": 62.5,
                 "session": {"day": 2, "notes": ["calm"]}, "gain": 3, "layout": "cyberglove_18"}
     assert recording.metadata == expected
     assert recording.X.attrs == expected and recording.X.attrs is not recording.metadata
-    sidecar = json.loads(path.with_suffix(".json").read_text())
+    sidecar = stored_sidecar(path)
     assert sidecar["metadata"] == expected
-    assert sidecar["schema_version"] == 1 and sidecar["n_rows"] == 4 and sidecar["data_file"] == "session.csv"
+    assert sidecar["schema_version"] == 1 and sidecar["n_rows"] == 4 and sidecar["data_file"] == "session" + suffix
     assert [c["name"] for c in sidecar["columns"]] == ["time_s", *SENSORS_18]
 
 
-def test_default_metadata(tmp_path):
-    _, recording = round_trip(tmp_path, counts_frame(5))
+@FORMATS
+def test_default_metadata(tmp_path, suffix):
+    _, recording = round_trip(tmp_path, counts_frame(5), suffix=suffix)
     assert recording.metadata == {"layout": "cyberglove_18", "handedness": "right", "sample_rate_hz": 100.0}
-    _, recording = round_trip(tmp_path, counts_frame(5, index=pd.RangeIndex(5)), name="numbered.csv")
+    _, recording = round_trip(tmp_path, counts_frame(5, index=pd.RangeIndex(5)), name="numbered.csv", suffix=suffix)
     assert recording.metadata["sample_rate_hz"] is None
 
 
-def test_empty_recording(tmp_path):
+@FORMATS
+def test_empty_recording(tmp_path, suffix):
     X = counts_frame(0)
-    round_trip(tmp_path, X, labels_frame(X))
+    round_trip(tmp_path, X, labels_frame(X), suffix=suffix)
 
 
 def test_either_file_names_the_recording(tmp_path):
@@ -233,10 +253,53 @@ def recordings(draw):
     return X, y
 
 
-@given(recordings())
-def test_round_trip_is_exact(tmp_path_factory, recording):
+@FORMATS
+@given(recording=recordings())
+def test_round_trip_is_exact(tmp_path_factory, suffix, recording):
     X, y = recording
-    round_trip(tmp_path_factory.mktemp("recording"), X, y)
+    round_trip(tmp_path_factory.mktemp("recording"), X, y, suffix=suffix)
+
+
+@given(recording=recordings())
+def test_the_fast_reader_gives_the_row_by_row_readers_values(tmp_path_factory, recording):
+    """pandas' C parser reads what the writer wrote, and its values are those Python's own parsing gives."""
+    X, y = recording
+    path = write_recording(tmp_path_factory.mktemp("recording") / "session.csv", X, y)
+    sidecar = _files._read_sidecar(path, path.with_suffix(".json"))
+    layout = _files._sidecar_layout(sidecar, path.with_suffix(".json"))
+    fast = _files._assemble(_files._read_csv_fast(path, sidecar["columns"], sidecar["n_rows"]), sidecar, layout,
+                            _files._FastPlace())  # raises _Diagnose if the fast reader declines
+    slow = _files._read_csv_rows(path, sidecar, layout)
+    assert_bitwise_equal(fast.X, slow.X)
+    assert_bitwise_equal(fast.y, slow.y)
+
+
+@FORMATS
+def test_float16_and_bool_labels(tmp_path, suffix):
+    X = counts_frame(4, dtype="float16")
+    X["thumb_mpj"] = np.array([0.1, 6e-8, 65504, -2.5], dtype=np.float16)
+    y = labels_frame(X)
+    y["switch"] = [True, False, False, True]
+    _, recording = round_trip(tmp_path, X, y, suffix=suffix)
+    assert recording.X["thumb_mpj"].dtype == np.float16 and recording.y["switch"].dtype == bool
+
+
+def stored_sidecar(path):
+    """The sidecar of a recording: the JSON file beside a CSV, or a Parquet file's key-value metadata."""
+    if path.suffix == ".csv":
+        return json.loads(path.with_suffix(".json").read_text())
+    import pyarrow.parquet
+
+    return json.loads(pyarrow.parquet.read_schema(path).metadata[b"glove_estimators.recording"])
+
+
+def test_a_parquet_recording_is_one_file_with_its_sidecar_inside(tmp_path):
+    pytest.importorskip("pyarrow")
+    X = counts_frame(5)
+    path = write_recording(tmp_path / "archive.parquet", X, labels_frame(X), {"subject": "su02"})
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["archive.parquet"]
+    assert stored_sidecar(path)["metadata"]["subject"] == "su02"
+    assert pd.read_parquet(path).columns[0] == "time_s"  # an ordinary Parquet file to other tools
 
 
 # --- refusals on read -------------------------------------------------------
