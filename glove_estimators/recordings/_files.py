@@ -878,7 +878,8 @@ def _read_csv_fields(csv_path, expected, n_rows):
         try:
             header = next(reader, None)
             if header is None:
-                raise RecordingError(f"{csv_path}: empty file; the header line is missing", path=csv_path, line=1)
+                raise RecordingError(f"{csv_path}, line 1: empty file; the header line is missing", path=csv_path,
+                                     line=1)
             columns = _header_positions(csv_path, header, expected)
             texts = [[] for _ in header]
             lines = []
@@ -899,7 +900,7 @@ def _read_csv_fields(csv_path, expected, n_rows):
         row = len(lines) - 1
         raise _FilePlace(csv_path, lines).error(problem, row if row >= 0 else None, header[-1])
     if len(lines) != n_rows:
-        where = f"line {lines[-1]} (data row {len(lines)})" if lines else "the header"
+        where = f"line {lines[-1]} (data row {len(lines)})" if lines else "the header (line 1)"
         problem = ("the file ends early: the sidecar records {n} rows but the data stops after {where}"
                    if len(lines) < n_rows else
                    "the file has {m} data rows but the sidecar records {n}: the files do not belong together")
@@ -1076,7 +1077,7 @@ def _read_parquet(path):
     if not path.is_file():
         raise RecordingError(f"{path}: no such file", path=path)
     try:
-        table = pq.read_table(path)
+        table = pq.ParquetFile(path).read()
     except (pa.ArrowException, OSError, ValueError) as err:
         raise RecordingError(f"{path}: not a readable Parquet file ({err}); write the recording again",
                              path=path) from None
