@@ -24,12 +24,13 @@ sys.path.insert(0, str(HERE))
 
 import bench_core  # noqa: E402
 import bench_parser  # noqa: E402
+import bench_recordings  # noqa: E402
 from _harness import machine, markdown_table, median_time  # noqa: E402
 
-FULL = {"lookup_n": 10**6, "transform_n": 10**6, "parser_n": 10**6, "memory_n": 10**7,
+FULL = {"recording_repetitions": 5, "lookup_n": 10**6, "transform_n": 10**6, "parser_n": 10**6, "memory_n": 10**7,
         "sizes": (10**3, 10**4, 10**5, 10**6, 10**7), "resolutions": (8, 16, 32, 64, 128, 256),
         "repetitions": (1, 2, 4, 8), "grid": (8, 16, 32, 64, 128, 256), "end_to_end_s": 4.0}
-QUICK = {"lookup_n": 10**5, "transform_n": 10**5, "parser_n": 10**5, "memory_n": 2 * 10**5,
+QUICK = {"recording_repetitions": 1, "lookup_n": 10**5, "transform_n": 10**5, "parser_n": 10**5, "memory_n": 2 * 10**5,
          "sizes": (10**3, 10**4, 10**5), "resolutions": (8, 64), "repetitions": (1, 2), "grid": (8, 16),
          "end_to_end_s": 1.0}
 
@@ -69,6 +70,9 @@ def run(sizes: dict, log) -> dict:
     log("memory: chunked transform")
     results["memory"] = bench_core.bench_chunked_memory(sizes["memory_n"])
 
+    log("recordings: read and write, CSV and Parquet")
+    results["recordings"] = recordings(sizes)
+
     log("figure 6: scaling")
     scaling = bench_core.bench_scaling(sizes["sizes"], sizes["resolutions"], sizes["repetitions"])
     scaling = pd.concat([scaling, pd.DataFrame(parser_scaling(sizes["sizes"]))], ignore_index=True)
@@ -78,6 +82,11 @@ def run(sizes: dict, log) -> dict:
     results["end_to_end"] = end_to_end(sizes["end_to_end_s"])
     results["finished"] = datetime.datetime.now().isoformat(timespec="seconds")
     return results
+
+
+def recordings(sizes):
+    measured = bench_recordings.bench(sizes["recording_repetitions"])
+    return {**measured, "measured": datetime.datetime.now().isoformat(timespec="seconds")}
 
 
 def parser_headline(n):
@@ -247,6 +256,7 @@ def report(results: dict, command: str, plot_name: str) -> str:
          "measured": f"{parser['vs_wire']:,.0f}× the wire", "absolute":
             f"[{parser['frames_per_s'] / 1e6:.1f} M frames/s]", "target": "≥ 2000×", "kind": "hard",
          "status": status(parser["vs_wire"] >= 2000)},
+        *recordings_gates(results.get("recordings")),
         {"#": "memory", "figure": f"transform_in_chunks of {memory['n']:,} frames: tracemalloc peak above the input",
          "measured": f"{memory['chunked_peak_vs_output']:.2f}× the output", "absolute":
             f"[{memory['chunked_peak_bytes'] / 2**30:.2f} GiB peak, output {memory['output_bytes'] / 2**30:.2f} GiB]",
@@ -357,6 +367,7 @@ def report(results: dict, command: str, plot_name: str) -> str:
                        ["series", "x", "seconds"]),
         "",
     ]
+    lines += recordings_section(results.get("recordings"))
     lines += end_to_end_section(results["end_to_end"])
     lines += choices_section(lookup, transform, results["backend_cold_start"])
     return "\n".join(lines) + "\n"
@@ -445,6 +456,45 @@ def lookup_section(lookup, cold, default_backend, scaling):
     return lines
 
 
+def recordings_gates(recordings):
+    if not recordings:
+        return []
+    csv = recordings["csv"]
+    return [{"#": "rec", "figure": f"read_recording vs pandas.read_csv on the same CSV ({recordings['rows']:,} rows × "
+                                  f"{recordings['columns']} columns, the simulated session with its labels)",
+             "measured": f"{csv['read_vs_pandas']:.2f}× read_csv", "absolute":
+                 f"[{csv['ours_read_frames_per_s'] / 1e3:.0f} k frames/s vs {csv['pandas_read_frames_per_s'] / 1e3:.0f} k]",
+             "target": "≤ 2×", "kind": "hard", "status": status(csv["read_vs_pandas"] <= 2)}]
+
+
+def recordings_section(recordings):
+    lines = ["## Recordings: read and write", ""]
+    if not recordings:
+        return lines + ["Not measured in this run.", ""]
+    parquet = recordings.get("parquet")
+    lines += [
+        f"`benchmarks/bench_recordings.py` (measured {recordings['measured']}): the simulated session of "
+        f"{recordings['n_repetitions']} repetitions, {recordings['rows']:,} rows × {recordings['columns']} columns "
+        f"(index, sensors, labels, nominal and true angles), written by `write_recording` "
+        f"({recordings['csv_bytes'] / 2**20:.1f} MiB of CSV"
+        + (f", {recordings['parquet_bytes'] / 2**20:.1f} MiB of Parquet" if parquet else "") + "). "
+        "Each ratio is our call's median time over pandas' own call on the same file (or the same frame, for "
+        "the writes), the two interleaved repeat by repeat; frames/s in the last columns.",
+        "",
+        markdown_table(bench_recordings.rows(recordings), bench_recordings.COLUMNS),
+        "",
+        "`read_recording` parses the CSV with pandas' C parser in the sidecar's dtypes and then checks the values "
+        "(times in order, counts finite, labels known, no short line, no `1e400`); the row-by-row reader that "
+        "names a problem's line runs only when that finds one. Read by it, the same file takes "
+        f"{recordings['row_by_row_vs_pandas']:.1f}× `pandas.read_csv`. `pandas.read_csv` is called plainly, "
+        "guessing the types; `DataFrame.to_csv` writes the frame pandas read, without the index.",
+        "",
+    ]
+    if not parquet:
+        lines += ["pyarrow was not installed for this run, so Parquet was not measured.", ""]
+    return lines
+
+
 def end_to_end_section(rows):
     lines = ["## End-to-end latency over a pty (informational)", ""]
     if isinstance(rows, dict):
@@ -506,6 +556,8 @@ def main(argv=None):
     parser.add_argument("--output", type=Path, default=HERE.parent / "BENCHMARKS.md")
     parser.add_argument("--from-results", type=Path, metavar="JSON",
                         help="rewrite the report and the plot from a saved results.json, measuring nothing")
+    parser.add_argument("--only", choices=["recordings"],
+                        help="measure this part alone and merge it into benchmarks/results.json")
     args = parser.parse_args(argv)
     sizes = QUICK if args.quick else FULL
     output = args.output.resolve()
@@ -515,9 +567,16 @@ def main(argv=None):
     def log(message):
         print(f"[{time.perf_counter() - started:6.0f} s] {message}", flush=True)
 
-    results = json.loads(args.from_results.read_text()) if args.from_results else run(sizes, log)
+    if args.only:
+        # One part measured anew; the others are kept from the last full run (their own dates stand in the report).
+        results = json.loads((HERE / "results.json").read_text())
+        log("recordings: read and write, CSV and Parquet")
+        results["recordings"] = recordings(sizes)
+    else:
+        results = json.loads(args.from_results.read_text()) if args.from_results else run(sizes, log)
     scaling = pd.DataFrame(results["scaling"])
-    plot(scaling, plot_path)
+    if not args.only:
+        plot(scaling, plot_path)
     command = "benchmarks/run" + (" --quick" if args.quick else "")
     output.write_text(report(results, command, str(plot_path.relative_to(output.parent))))
     (plot_path.parent / "results.json").write_text(json.dumps(results, indent=1, default=float))

@@ -36,7 +36,7 @@ def test_every_target_of_the_issue_has_a_row(results):
     rows = target_rows(run_all.report(results, "benchmarks/run", "scaling.png"))
     targets = sorted(cells[4] for cells in rows.values())
     assert targets == sorted(["≥ 100×", "≥ 3×", "≥ 50%", "≤ 8×", "≥ 0.5", "≥ 25×", "≤ 1%", "≤ 10%", "≥ 2000×",
-                              "≤ 2×", "state whether linear in N"])
+                              "≤ 2×", "≤ 2×", "state whether linear in N"])
 
 
 @pytest.mark.parametrize("key, value, target", [
