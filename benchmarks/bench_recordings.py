@@ -67,7 +67,7 @@ def bench(n_repetitions=5, repeats=5) -> dict:
 
 
 def _read_csv(path):
-    """``pandas.read_csv`` as a user would call it; its warning that it had to guess a column's type is beside the point."""
+    """``pandas.read_csv`` as a user would call it; its warning that it guessed a column's type is beside the point."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", pd.errors.DtypeWarning)
         return pd.read_csv(path)

@@ -460,10 +460,11 @@ def recordings_gates(recordings):
     if not recordings:
         return []
     csv = recordings["csv"]
+    ours, theirs = csv["ours_read_frames_per_s"] / 1e3, csv["pandas_read_frames_per_s"] / 1e3
     return [{"#": "rec", "figure": f"read_recording vs pandas.read_csv on the same CSV ({recordings['rows']:,} rows × "
                                   f"{recordings['columns']} columns, the simulated session with its labels)",
-             "measured": f"{csv['read_vs_pandas']:.2f}× read_csv", "absolute":
-                 f"[{csv['ours_read_frames_per_s'] / 1e3:.0f} k frames/s vs {csv['pandas_read_frames_per_s'] / 1e3:.0f} k]",
+             "measured": f"{csv['read_vs_pandas']:.2f}× read_csv",
+             "absolute": f"[{ours:.0f} k frames/s vs {theirs:.0f} k]",
              "target": "≤ 2×", "kind": "hard", "status": status(csv["read_vs_pandas"] <= 2)}]
 
 

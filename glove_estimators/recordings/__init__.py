@@ -1,6 +1,8 @@
-"""Recordings: the label contract, CSV + JSON sidecar files, vendor capture logs."""
+"""Recordings: the label contract, CSV + JSON sidecar files (or Parquet), vendor capture logs."""
 
-from ._files import NOMINAL_PREFIX, Recording, RecordingError, read_recording, recording_paths, write_recording
+from ._files import (
+    NOMINAL_PREFIX, PARQUET_METADATA_KEY, Recording, RecordingError, read_recording, recording_paths, write_recording,
+)
 from ..protocol._labels import (
     FINGER_MOTIONS, LABEL_COLUMNS, MOTIONS, PAIR_MOTIONS, TRUE_PREFIX, WEDGE_MOTIONS,
     ZERO_MOTIONS, LabelError, check_labels, has_labels, nominal_angles, select,
@@ -14,7 +16,8 @@ __all__ = [
     "FINGER_MOTIONS", "LABEL_COLUMNS", "MOTIONS", "PAIR_MOTIONS", "TRUE_PREFIX",
     "WEDGE_MOTIONS", "ZERO_MOTIONS", "LabelError", "check_labels", "has_labels",
     "nominal_angles", "select",
-    "NOMINAL_PREFIX", "Recording", "RecordingError", "read_recording", "recording_paths", "write_recording",
+    "NOMINAL_PREFIX", "PARQUET_METADATA_KEY", "Recording", "RecordingError", "read_recording", "recording_paths",
+    "write_recording",
     "VENDOR_LOG_COUNT_JOINTS", "VENDOR_LOG_DERIVED_JOINTS", "VENDOR_LOG_JOINTS", "RecoveredCounts",
     "VendorLogError", "read_vendor_log", "recover_counts",
 ]

@@ -11,6 +11,7 @@ per column, and :func:`recover_counts` finds that step again.
 
 from __future__ import annotations
 
+import io
 import os
 from datetime import datetime
 from typing import NamedTuple
@@ -285,7 +286,7 @@ def _parse_log(path):
     _check_text(path, data)
     times, switch, radians = [], [], []
     decimals = 0
-    lines = data.decode("ascii").splitlines(keepends=True)
+    lines = list(io.StringIO(data.decode("ascii"), newline=None))  # universal newlines, as a text file reads
     for line_number, line in enumerate(lines, start=1):
         fields = line.split()
         if not fields:
@@ -298,7 +299,7 @@ def _parse_log(path):
         if len(fields) != len(_FIELD_NAMES):
             raise error(f"{len(fields)} fields where a vendor log line has {len(_FIELD_NAMES)} "
                         f"(year month day hour minute seconds switch, then 23 angles in radians)")
-        if line_number == len(lines) and not line.endswith(("\n", "\r")):
+        if line_number == len(lines) and not line.endswith("\n"):
             raise error(f"the last line does not end in a line break: the capture was cut short, perhaps inside "
                         f"its last number ({fields[-1]!r}). Delete the partial line, or end it with a line break "
                         f"if it is whole", _FIELD_NAMES[-1])
@@ -336,8 +337,8 @@ def _parse_log(path):
 
 #: The largest magnitude of a vendor angle: a joint turns less than a full circle.
 _MAX_RADIANS = 2 * np.pi
-# The bytes of a text log: printable ASCII, tab, line feed, vertical tab, form feed, carriage return.
-_TEXT_BYTES = bytes(range(32, 127)) + b"\t\n\x0b\x0c\r"
+# The bytes of a text log: printable ASCII, tab, line feed, carriage return.
+_TEXT_BYTES = bytes(range(32, 127)) + b"\t\n\r"
 
 
 def _check_text(path, data):

@@ -74,7 +74,8 @@ def edit_sidecar(edit):
         columns = sidecar.pop("columns", None)
         text = json.dumps(sidecar, indent=2)
         if columns is not None:
-            text = text[:-2] + ',\n  "columns": [\n' + ",\n".join("    " + json.dumps(c) for c in columns) + "\n  ]\n}\n"
+            entries = ",\n".join("    " + json.dumps(c) for c in columns)
+            text = text[:-2] + ',\n  "columns": [\n' + entries + "\n  ]\n}\n"
         sidecar_path.write_text(text)
         return sidecar_path
     return damage
@@ -137,7 +138,8 @@ CSV_CASES = [
      "lacks the key 'metadata'"),
     ("n_rows a string", edit_sidecar(lambda s: s.update(n_rows="6")), True, None, None, "'n_rows' must be a whole"),
     ("n_rows a boolean", edit_sidecar(lambda s: s.update(n_rows=True)), True, None, None, "'n_rows' must be a whole"),
-    ("metadata a list", edit_sidecar(lambda s: s.update(metadata=[])), True, None, None, "'metadata' must be an object"),
+    ("metadata a list", edit_sidecar(lambda s: s.update(metadata=[])), True, None, None,
+     "'metadata' must be an object"),
     ("handedness unknown", edit_sidecar(lambda s: s["metadata"].update(handedness="both")), True, None, None,
      "'handedness' must be 'right' or 'left'"),
     ("rate a string", edit_sidecar(lambda s: s["metadata"].update(sample_rate_hz="fast")), True, None, None,
@@ -243,7 +245,8 @@ PARQUET_CASES = [
      "not in the recording's metadata"),
     ("a duplicate column", rewrite_parquet(lambda t: t.append_column("note", t.column("note"))), None, "note",
      "appears twice"),
-    ("rows lost", rewrite_parquet(lambda t: t.slice(0, 4)), None, None, "the file has 4 rows but its metadata records 6"),
+    ("rows lost", rewrite_parquet(lambda t: t.slice(0, 4)), None, None,
+     "the file has 4 rows but its metadata records 6"),
     ("an unsorted time", rewrite_parquet(set_column("time_s", lambda t: _pa().array(
         [0.0, 0.01, 0.005, 0.03, 0.04, 0.05]))), None, "time_s", "earlier than the row before"),
 ]
