@@ -599,7 +599,7 @@ def _read_sidecar(csv_path, sidecar_path):
         raise RecordingError(
             f"{csv_path}: no sidecar {sidecar_path.name} beside it. A recording is a CSV with a JSON sidecar "
             f"that holds its metadata and dtypes; write both with write_recording", path=sidecar_path)
-    text = _utf8_text(sidecar_path.read_bytes(), sidecar_path, "sidecar")
+    text = _utf8_text(_read_bytes(sidecar_path), sidecar_path, "sidecar")
     try:
         sidecar = json.loads(text)
     except json.JSONDecodeError as err:
@@ -609,6 +609,14 @@ def _read_sidecar(csv_path, sidecar_path):
         raise RecordingError(f"{sidecar_path}: not a recording sidecar (nested too deeply to read)",
                              path=sidecar_path) from None
     return _check_sidecar(sidecar, sidecar_path, text)
+
+
+def _read_bytes(path):
+    try:
+        return path.read_bytes()
+    except OSError as err:
+        raise RecordingError(f"{path}: cannot read it ({err.strerror or err}); check its permissions",
+                             path=path) from None
 
 
 def _utf8_text(data, path, what, header=None):
@@ -648,7 +656,7 @@ def _check_sidecar(sidecar, path, text=None):
     if version != SCHEMA_VERSION:
         raise RecordingError(f"{path}: schema_version {version!r}; this glove_estimators reads version "
                              f"{SCHEMA_VERSION}, upgrade it to read newer files", path=path)
-    for key, kind in (("n_rows", "a whole number"), ("metadata", "an object"), ("columns", "a list")):
+    for key in ("n_rows", "metadata", "columns"):
         if key not in sidecar:
             raise damaged(f"it lacks the key {key!r}: it needs n_rows, metadata and columns")
     n_rows, metadata, columns = sidecar["n_rows"], sidecar["metadata"], sidecar["columns"]
@@ -869,7 +877,7 @@ def _read_csv_fields(csv_path, expected, n_rows):
     """The CSV's text, column by column, and each data row's line number; checks its shape."""
     if not csv_path.is_file():
         raise RecordingError(f"{csv_path}: no such file; its sidecar is there but the data is not", path=csv_path)
-    data = csv_path.read_bytes()
+    data = _read_bytes(csv_path)
     ends_in_newline = not data or data.endswith(b"\n")
     first_line = data.split(b"\n", 1)[0].decode("utf-8", "replace")
     text = _utf8_text(data, csv_path, "CSV", next(csv.reader([first_line]), []))

@@ -281,8 +281,11 @@ def _recovered_count_frame(path, radians, index, tolerance):
 
 def _parse_log(path):
     """Times (datetime64[ns]), switch flags, angles (n, 23) in radians and the most decimals printed."""
-    with open(path, "rb") as file:
-        data = file.read()
+    try:
+        with open(path, "rb") as file:
+            data = file.read()
+    except OSError as err:
+        raise VendorLogError(f"{path}: cannot read it ({err.strerror or err})", path=path) from None
     _check_text(path, data)
     times, switch, radians = [], [], []
     decimals = 0

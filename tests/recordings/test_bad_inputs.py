@@ -313,6 +313,14 @@ def test_bad_vendor_logs(tmp_path, case, data, line, column, phrase):
     assert isinstance(error, RecordingError)
 
 
+def test_a_missing_or_unreadable_file(tmp_path):
+    assert_refused(lambda: read_vendor_log(tmp_path / "none.txt"), VendorLogError, tmp_path / "none.txt", None, None,
+                   "cannot read it")
+    assert_refused(lambda: read_vendor_log(tmp_path), VendorLogError, tmp_path, None, None, "cannot read it")
+    assert_refused(lambda: read_recording(tmp_path / "none.csv"), RecordingError, tmp_path / "none.csv", None, None,
+                   "no sidecar none.json beside it")
+
+
 def test_a_real_log_cut_inside_its_last_number(shared_data, tmp_path):
     real = shared_data / "cyberglove-dcu" / "04_ex01-rad-045-grasp-su03.txt"
     text = real.read_bytes()
