@@ -42,7 +42,12 @@ class GloveTimeout(GloveError, TimeoutError):
 
 
 class GloveNoisyLine(GloveError):
-    """The glove answered, but its replies arrived damaged (or as error replies) on every try: a noisy line."""
+    """The glove answered, but its replies kept arriving damaged (or as error replies) until the retries ran out.
+
+    Unlike :class:`GloveTimeout`, the glove is powered and connected: the line
+    between it and the host corrupts bytes (a loose connector, a long unshielded
+    cable, interference).
+    """
 
 
 class GloveNotPluggedIn(GloveError):
