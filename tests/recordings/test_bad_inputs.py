@@ -8,6 +8,7 @@ UnicodeDecodeError, ValueError or OverflowError, or be read without a word.
 
 import importlib.util
 import json
+import sys
 
 import numpy as np
 import pandas as pd
@@ -329,3 +330,17 @@ def test_a_real_log_cut_inside_its_last_number(shared_data, tmp_path):
     damaged.write_bytes(text.rstrip()[:-3])  # the last angle loses its last three digits and the line break
     assert len(read_vendor_log(real)) == n_lines
     assert_refused(lambda: read_vendor_log(damaged), VendorLogError, damaged, n_lines, "wrist_yaw", "cut short")
+
+
+@pytest.mark.parametrize("call", ["write", "read"])
+def test_parquet_without_pyarrow_is_a_one_line_error(tmp_path, monkeypatch, call):
+    from glove_estimators._extras import MissingExtraError
+
+    written = good_recording(tmp_path)
+    monkeypatch.setitem(sys.modules, "pyarrow", None)  # as if the extra were not installed
+    X, y, _ = read_recording(written)
+    with pytest.raises(MissingExtraError, match=r"^Parquet recordings need the optional dependency pyarrow: "
+                                               r"pip install 'glove_estimators\[parquet\]'$"):
+        write_recording(tmp_path / "archive.parquet", X, y) if call == "write" else read_recording(
+            tmp_path / "archive.parquet")
+    assert not (tmp_path / "archive.parquet").exists()
