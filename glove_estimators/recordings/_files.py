@@ -549,8 +549,10 @@ def _dtype_spec(series, place, column):
             raise place.error("'' is a category and values are missing: the CSV cannot tell them apart",
                               int(np.flatnonzero(series.isna().to_numpy())[0]), column)
         return {"dtype": "category", "categories": categories, "ordered": bool(dtype.ordered)}
-    if dtype == object or isinstance(dtype, pd.StringDtype):
-        not_text = np.flatnonzero([not isinstance(v, str) and not _is_missing(v) for v in series])
+    if isinstance(dtype, pd.StringDtype):
+        return {"dtype": str(dtype)}  # pandas holds strings and missing values only
+    if dtype == object:
+        not_text = np.flatnonzero([not isinstance(v, str) and not _is_missing(v) for v in series.to_numpy()])
         if not_text.size:
             row = int(not_text[0])
             raise place.error(f"{series.iloc[row]!r} in a text column; text columns hold strings only", row, column)
