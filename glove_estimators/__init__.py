@@ -45,6 +45,7 @@ _EXPORTS = {
     "GloveDisconnected": "io",
     "GloveEmulator": "io",
     "GloveError": "io",
+    "GloveNoisyLine": "io",
     "GloveNotPluggedIn": "io",
     "GloveTimeout": "io",
     "LiveCalibrator": "io",

@@ -128,6 +128,7 @@ from glove_estimators.scale_out import calibrate_dask_dataframe
 refused("plot", lambda: plot_hand_postures({"flat": pd.DataFrame({"index_mpj": [0.0]})}))
 refused("fast", lambda: set_lookup_backend("numba"))
 refused("dask", lambda: calibrate_dask_dataframe(None, None))
+refused("parquet", lambda: glove_estimators.read_recording("archive.parquet"))
 print(json.dumps({"file": glove_estimators.__file__, "errors": errors,
                   "extras_present": [m for m in ("matplotlib", "numba", "dask", "pyarrow")
                                      if importlib.util.find_spec(m)]}))
@@ -146,7 +147,7 @@ def test_a_bare_install_of_the_wheel_runs_the_readme_and_the_demo(dists, tmp_pat
     report = json.loads(_run([str(python), "-c", BARE_INSTALL_CHECKS], cwd=work, env=env).stdout)
     assert Path(report["file"]).is_relative_to(venv)
     assert report["extras_present"] == []  # else the checks below would prove nothing
-    for extra in ("plot", "fast", "dask"):
+    for extra in ("plot", "fast", "dask", "parquet"):
         message = report["errors"].get(extra, "")
         assert f"pip install 'glove_estimators[{extra}]'" in message and "\n" not in message
 
