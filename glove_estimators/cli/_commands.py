@@ -1,9 +1,11 @@
-"""The offline commands of ``glove-calibrate``: fit, apply, rezero and inspect."""
+"""The offline commands of ``glove-calibrate`` (fit, apply, rezero), and the checks of inputs and outputs."""
 
 from __future__ import annotations
 
 import datetime as _dt
+import os
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +13,7 @@ import pandas as pd
 from sklearn.model_selection import GridSearchCV, cross_val_score
 
 from .._persistence import load, save
-from ..calibrators import comparison_pipelines, rezero, transform_in_chunks
+from ..calibrators import BaseCalibrator, comparison_pipelines, rezero, transform_in_chunks
 from ..evaluation import RepetitionSplit, get_scorer
 from ..hand._layouts import layout_for_columns
 from ..recordings import WEDGE_MOTIONS, RecordingError, read_recording
@@ -22,7 +24,15 @@ CV_SCORER = "neg_zero_abduction_rmse"
 
 
 class CommandError(Exception):
-    """A command cannot go on; the message says why and what to do. The CLI prints it and exits 2."""
+    """A command cannot go on; the message says why and what to do. The CLI prints it and exits 1."""
+
+    exit_status = 1
+
+
+class UsageError(CommandError):
+    """The arguments do not go together (a usage error); the CLI prints the message and exits 2."""
+
+    exit_status = 2
 
 
 def log(message):
@@ -50,9 +60,10 @@ def fit_calibration(X, y, method="isosurface", lut_resolutions=None, n_splits=5,
     scorer = get_scorer(CV_SCORER)
     if lut_resolutions:
         if method != "isosurface":
-            raise CommandError("--grid-lut searches the isosurface LUT resolution; use it with --method isosurface")
+            raise UsageError("--grid-lut searches the isosurface LUT resolution; use it with --method isosurface")
         if cv is None:
-            raise CommandError("a grid search needs at least 2 repetitions in the recording")
+            raise CommandError(f"a grid search needs at least 2 repetitions in the recording, which has {n_reps}; "
+                               f"record more (glove-calibrate record --repetitions 5)")
         log(f"grid search over lut_resolution {list(lut_resolutions)} with {cv.n_splits}-fold CV ...")
         search = GridSearchCV(pipeline, {"isosurfaceabductioncalibrator__lut_resolution": list(lut_resolutions)},
                               scoring=scorer, cv=cv, n_jobs=n_jobs, refit=False)
@@ -74,100 +85,183 @@ def fit_calibration(X, y, method="isosurface", lut_resolutions=None, n_splits=5,
 
 
 def command_fit(args):
-    recording = _read(args.recording)
+    output = check_output_file(args.output)
+    recording = read_recording_file(args.recording)
     if recording.y is None:
         raise CommandError(f"{args.recording} has no labels; fit needs a labelled calibration recording "
                            f"(record one with 'glove-calibrate record')")
     pipeline, info = fit_calibration(recording.X, recording.y, args.method, args.grid_lut, args.cv, args.jobs)
     info.update({k: recording.metadata.get(k) for k in ("glove_model", "handedness") if k in recording.metadata})
     info["recording"] = Path(args.recording).name
-    path = save(pipeline, args.output, metadata=info)
+    path = save(pipeline, output, metadata=info)
     print(f"calibration written to {path}")
     if "cv_score" in info:
         print(f"cross-validated zero-abduction RMSE: {-info['cv_score']:.2f} deg")
+    else:
+        print("not cross-validated: the recording has a single repetition; record at least 2 to measure the fit")
     if "grid" in info:
         print(f"best lut_resolution: {info['lut_resolution']}")
     return 0
 
 
 def command_apply(args):
-    pipeline = load(args.calibration)
-    X = _read_counts(args.recording)
+    output = check_output_file(args.output)
+    pipeline = load_calibration(args.calibration)
+    X = read_counts(args.recording)
     with ProgressBar(len(X), "calibrating") as bar:
-        angles = transform_in_chunks(pipeline, X, chunk_rows=max(int(args.chunk), 1), progress=bar.update)
+        angles = transform_in_chunks(pipeline, X, chunk_rows=args.chunk, progress=bar.update)
     if args.units == "rad":
         angles = np.deg2rad(angles)
-    angles.to_csv(args.output, float_format="%.6g")
-    print(f"{len(angles)} calibrated frames ({args.units}) written to {args.output}")
+    angles.to_csv(output, float_format="%.6g")
+    print(f"{len(angles)} calibrated frames ({args.units}) written to {output}")
     return 0
 
 
 def command_rezero(args):
-    pipeline, info = load(args.calibration, return_metadata=True)
-    flat = _read_counts(args.flat)
+    output = check_output_file(args.output or args.calibration, "-o" if args.output else "the calibration file")
+    pipeline, info = load_calibration(args.calibration, return_metadata=True)
+    flat = read_counts(args.flat)
     updated, drift = rezero(pipeline, flat)
     print("offset drift since the calibration (counts for raw sensors, and degrees):")
     print(drift.round(2).to_string())
     info["rezeroed_at"] = _dt.datetime.now(_dt.timezone.utc).isoformat()
     info["rezero_max_drift_deg"] = float(drift["drift_deg"].abs().max())
-    path = save(updated, args.output or args.calibration, metadata=info)
+    path = save(updated, output, metadata=info)
     print(f"re-zeroed calibration written to {path}")
     return 0
 
 
-def command_inspect(args):
-    pipeline, info = load(args.calibration, return_metadata=True)
+# --- outputs: checked before any long work --------------------------------------------------------------------
+
+
+def check_output_file(path, option="-o") -> Path:
+    """Refuse an output file that cannot be written, before the work that produces it; returns it as a Path.
+
+    Its folder must exist and take a new file (the check creates and removes
+    one), and the path must not be a folder or a read-only file.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> check_output_file(folder / "calibration.skops") == folder / "calibration.skops"
+    True
+    >>> check_output_file(folder / "missing" / "calibration.skops")
+    Traceback (most recent call last):
+    ...
+    glove_estimators.cli._commands.CommandError: -o ...: the folder .../missing does not exist; create it first, ...
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise CommandError(f"{option} {path}: is a folder; give a file name in it, such as {path / 'output'}")
+    folder = path.parent
+    if not folder.is_dir():
+        what = "is not a folder" if folder.exists() else "does not exist"
+        raise CommandError(f"{option} {path}: the folder {folder} {what}; create it first, or choose another path")
+    _probe_folder(folder, f"{option} {path}")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise CommandError(f"{option} {path}: the file is read-only; choose another path, or make it writable")
+    return path
+
+
+def check_output_folder(path, option="-o") -> Path:
+    """Create the output folder ``path`` if needed and make sure new files can be written in it."""
+    path = Path(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise CommandError(f"{option} {path}: is a file, not a folder; choose a folder for the output") from None
+    except OSError as error:
+        raise CommandError(f"{option} {path}: cannot create the folder ({error.strerror or error}); "
+                           f"choose a folder you can write to") from None
+    _probe_folder(path, f"{option} {path}")
+    return path
+
+
+def _probe_folder(folder, what):
+    try:
+        handle, probe = tempfile.mkstemp(dir=folder, prefix=".glove-calibrate-", suffix=".probe")
+    except OSError as error:
+        raise CommandError(f"{what}: cannot write in {folder} ({error.strerror or error}); "
+                           f"choose a folder you can write to") from None
+    os.close(handle)
+    os.unlink(probe)
+
+
+# --- inputs -----------------------------------------------------------------------------------------------------
+
+
+def calibration_steps(pipeline):
+    """The steps of a pipeline, or the estimator itself; ``"passthrough"`` and None steps left out."""
     steps = [step for _, step in getattr(pipeline, "steps", [])] or [pipeline]
-    print(f"file:            {args.calibration}")
-    print(f"method:          {info.get('method', ', '.join(type(s).__name__ for s in steps))}")
-    print(f"steps:           {' -> '.join(type(s).__name__ for s in steps)}")
-    print(f"layout:          {info.get('layout')}")
-    print(f"glove model:     {info.get('glove_model', 'unknown')}")
-    for step in steps:
-        print(f"{type(step).__name__} sensors ({len(step.sensors_)}): {', '.join(step.sensors_)}")
-        if hasattr(step, "luts_"):
-            print(f"  LUT size:      {step.luts_.shape[1]} x {step.luts_.shape[2]} per sensor")
-            print(f"  gains (deg/count): {', '.join(f'{g:.3f}' for g in step.gains_)}")
-    print(f"fitted at:       {info.get('fitted_at', info.get('saved_at'))}")
-    print(f"versions:        glove_estimators {info.get('library_version')}, "
-          f"scikit-learn {info.get('sklearn_version')}")
-    score = info.get("cv_score")
-    measured = "not measured" if score is None else f"{score:.3f} ({info.get('cv_scorer')}, greater is better)"
-    print(f"CV score:        {measured}")
-    return 0
+    return [step for step in steps if step is not None and not isinstance(step, str)]
 
 
-def _read(path):
+def load_calibration(path, return_metadata=False):
+    """:func:`~glove_estimators.load`, refusing a file whose estimator is not made of glove calibrators."""
+    pipeline, info = load(path, return_metadata=True)
+    foreign = [type(step).__name__ for step in calibration_steps(pipeline) if not isinstance(step, BaseCalibrator)]
+    if foreign or not calibration_steps(pipeline):
+        raise CommandError(f"{path}: holds a {', '.join(foreign) or type(pipeline).__name__}, not a glove "
+                           f"calibration; fit one with 'glove-calibrate fit'")
+    return (pipeline, info) if return_metadata else pipeline
+
+
+def read_recording_file(path):
+    """:func:`~glove_estimators.read_recording`, with any failure as one :class:`CommandError` naming the file."""
     try:
         return read_recording(path)
     except RecordingError as error:
         raise CommandError(str(error)) from None
     except FileNotFoundError:
         raise CommandError(f"{path}: no such recording") from None
+    except (OSError, ValueError, OverflowError) as error:
+        raise CommandError(f"{path}: cannot read it as a recording ({_reason(error)})") from None
 
 
-def _read_counts(path):
+def read_counts(path):
     """Raw counts from a recording (CSV + sidecar) or a plain CSV with sensor-named columns."""
     path = Path(path)
     if not path.is_file():
-        raise CommandError(f"{path}: no such file")
-    if _looks_like_vendor_log(path):
+        raise CommandError(f"{path}: {'is a folder, not a file' if path.is_dir() else 'no such file'}")
+    if looks_like_vendor_log(path):
         raise CommandError(
             f"{path} is a vendor capture log: its joint angles are already the vendor's linear calibration of the "
             f"counts, not raw counts, so a glove_estimators calibration cannot be applied to it. Read it with "
             f"glove_estimators.read_vendor_log, or record raw counts with 'glove-calibrate record'")
     if path.with_suffix(".json").is_file():
-        return _read(path).X
-    frame = pd.read_csv(path, index_col=0)
+        return read_recording_file(path).X
+    return read_counts_csv(path)
+
+
+def read_counts_csv(path):
+    """A plain CSV of raw counts: the index, then one column per sensor, named as a glove layout names them."""
+    try:
+        frame = pd.read_csv(path, index_col=0)
+    except (OSError, ValueError) as error:  # pandas' parser and decoding errors are ValueErrors
+        raise CommandError(f"{path}: not a readable CSV ({_reason(error)}); write recordings with "
+                           f"glove_estimators.write_recording") from None
     if layout_for_columns(frame.columns) is None:
         raise CommandError(f"{path}: its columns ({', '.join(map(str, frame.columns[:5]))}, ...) are not glove "
                            f"sensor names; write a recording with glove_estimators.write_recording")
+    for column in frame.columns:
+        numbers = pd.to_numeric(frame[column], errors="coerce")
+        bad = numbers.isna() & frame[column].notna()
+        if bad.any():
+            row = int(np.flatnonzero(bad.to_numpy())[0])
+            raise CommandError(f"{path}, data row {row + 1}, column {column!r}: {frame[column].iloc[row]!r} is not "
+                               f"a count; a sensor column holds numbers only")
+        frame[column] = numbers
     return frame
 
 
-def _looks_like_vendor_log(path):
-    with open(path, encoding="utf-8", errors="replace") as handle:
-        first = handle.readline().split()
+def looks_like_vendor_log(path):
+    """Whether the first line of ``path`` has the shape of a vendor log line (30 numbers, starting with a date)."""
+    try:
+        with open(path, encoding="utf-8", errors="replace") as handle:
+            first = handle.readline(4096).split()
+    except OSError:
+        return False
     if len(first) != 30:
         return False
     try:
@@ -175,3 +269,7 @@ def _looks_like_vendor_log(path):
     except ValueError:
         return False
     return 1990 <= values[0] <= 2100 and 1 <= values[1] <= 12
+
+
+def _reason(error):
+    return f"{type(error).__name__}: {error}" if str(error) else type(error).__name__

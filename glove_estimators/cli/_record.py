@@ -13,9 +13,9 @@ import pandas as pd
 from ..hand._layouts import FINGERS, PAIR_SENSORS, PAIRS
 from ..hand._model import DEFAULT_LIMITS
 from ..io import CyberGloveSource, GloveEmulator, MotionStep
-from ..recordings import check_labels, write_recording
+from ..recordings import RecordingError, check_labels, recording_paths, write_recording
 from ..simulation import GloveSimulator
-from ._commands import CommandError, log
+from ._commands import CommandError, UsageError, check_output_file, log
 from ._progress import ProgressBar
 
 #: A moving finger must sweep at least this fraction of the glove's count range.
@@ -228,8 +228,19 @@ def open_glove(port=None, emulate=False, layout="cyberglove_22", seed=0, time_sc
 
 
 def command_record(args):
-    steps = protocol_steps(args.repetitions, wedge_deg=args.wedge_deg, motion_s=args.motion_seconds,
-                       hold_s=args.hold_seconds)
+    # Every argument and the output are checked before the user performs a single motion.
+    for option, seconds in (("--hold-seconds", args.hold_seconds), ("--motion-seconds", args.motion_seconds)):
+        if round(seconds * args.rate) < 1:
+            raise UsageError(f"{option} {seconds:g} at --rate {args.rate:g} Hz is less than one frame; "
+                             f"give at least {1 / args.rate:.3g} s")
+    try:
+        output = recording_paths(args.output)[0]
+    except RecordingError as error:
+        raise UsageError(f"-o: {error}") from None
+    check_output_file(output)
+    check_output_file(output.with_suffix(".json"), "-o (its sidecar)")
+    steps = protocol_steps(args.repetitions, sample_rate_hz=args.rate, wedge_deg=args.wedge_deg,
+                           motion_s=args.motion_seconds, hold_s=args.hold_seconds)
     ask = None if args.yes else _ask_terminal
     with open_glove(args.port, args.emulate, args.layout, args.seed, args.time_scale, args.emulate_mistake,
                     args.wedge_deg, args.rate, args.repetitions) as (source, perform):
@@ -242,8 +253,7 @@ def command_record(args):
     # Frames read together share a host receive time; the recording keeps the glove's sample clock instead.
     X.index = pd.Index(np.arange(len(X)) / args.rate, name="time_s")
     y.index = X.index
-    Path(args.output).parent.mkdir(parents=True, exist_ok=True)
-    path = write_recording(args.output, X, y, metadata=metadata)
+    path = write_recording(output, X, y, metadata=metadata)
     print(f"\nrecorded {len(X)} frames of {len(steps)} motions; saved to {path}")
     return 0
 

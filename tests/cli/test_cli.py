@@ -38,9 +38,7 @@ def test_demo_prints_the_tables_and_writes_its_files(demo_run):
 @pytest.mark.parametrize("command", [None] + COMMANDS)
 def test_every_command_has_help(command, capsys):
     argv = ([command] if command else []) + ["--help"]
-    with pytest.raises(SystemExit) as exit_info:
-        main(argv)
-    assert exit_info.value.code == 0
+    assert main(argv) == 0
     text = capsys.readouterr().out
     assert "usage: glove-calibrate" in text
     if command is None:
@@ -93,7 +91,7 @@ def test_apply_writes_the_calibrated_angles(recording, linear_calibration, tmp_p
 
 def test_apply_refuses_a_vendor_log(shared_data, linear_calibration, tmp_path, capsys):
     log = next((shared_data / "cyberglove-dcu").glob("*.txt"))
-    assert main(["apply", str(linear_calibration), str(log), "-o", str(tmp_path / "x.csv")]) == 2
+    assert main(["apply", str(linear_calibration), str(log), "-o", str(tmp_path / "x.csv")]) == 1
     assert "vendor capture log" in capsys.readouterr().err
     assert not (tmp_path / "x.csv").exists()
 
@@ -112,16 +110,17 @@ def test_rezero_reports_the_drift_and_updates_the_file(recording, linear_calibra
     assert abs(load(linear_calibration).transform(flat)["index_mpj"].median()) > 1.0
 
 
-def test_errors_exit_2_with_a_message(tmp_path, capsys):
-    assert main(["inspect", str(tmp_path / "missing.skops")]) == 2
-    assert "no such calibration file" in capsys.readouterr().err
+def test_failures_exit_1_with_a_message(tmp_path, capsys):
+    assert main(["inspect", str(tmp_path / "missing.skops")]) == 1
+    assert "no such file" in capsys.readouterr().err
     unlabelled = tmp_path / "unlabelled.csv"
     X, _ = simulate_session(seed=0, n_repetitions=1)
     write_recording(unlabelled, X)
-    assert main(["fit", str(unlabelled)]) == 2
+    assert main(["fit", str(unlabelled), "-o", str(tmp_path / "c.skops")]) == 1
     assert "has no labels" in capsys.readouterr().err
 
 
 def test_bad_grid_values_are_refused_by_the_parser():
-    with pytest.raises(SystemExit):
+    with pytest.raises(SystemExit) as exit_info:
         build_parser().parse_args(["fit", "x.csv", "--grid-lut", "8,abc"])
+    assert exit_info.value.code == 2

@@ -130,5 +130,5 @@ def test_stream_refuses_a_bad_udp_target_and_a_missing_port(calibration, capsys)
 
 
 def test_record_from_a_port_that_does_not_exist_fails_cleanly(tmp_path, capsys):
-    assert main(["record", "--port", "/dev/does-not-exist", "--yes", "-o", str(tmp_path / "x.csv")]) == 2
+    assert main(["record", "--port", "/dev/does-not-exist", "--yes", "-o", str(tmp_path / "x.csv")]) == 1
     assert "error" in capsys.readouterr().err
