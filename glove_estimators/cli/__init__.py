@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import os
 import sys
 import warnings
 
@@ -199,6 +200,10 @@ def main(argv=None) -> int:
         except KeyboardInterrupt:
             print(f"{command}: stopped", file=sys.stderr)
             return 130
+        except BrokenPipeError:
+            # The reader of stdout went away (``| head``): that ends the output, and Python's last flush stays quiet.
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 0
         except Exception as error:
             if args.debug:
                 raise

@@ -75,8 +75,8 @@ def file_kind(path) -> str:
 
 def _header_names_sensors(head: bytes) -> bool:
     try:
-        first_line = head.decode("utf-8").splitlines()[0]
-    except (UnicodeDecodeError, IndexError):
+        first_line = head.split(b"\n", 1)[0].decode("utf-8")
+    except UnicodeDecodeError:
         return False
     header = next(csv.reader(io.StringIO(first_line)), [])
     return len(header) > 1 and layout_for_columns(header[1:]) is not None
@@ -154,7 +154,7 @@ def describe_vendor_log(path):
     try:
         counts = read_vendor_log(path, counts=True)
         spanned = (counts.max() - counts.min()).reindex(ranges.index)
-        ranges["counts spanned"] = [f"{n:.0f}" if n == n else "derived" for n in spanned]
+        ranges["counts spanned"] = [f"{n:.0f}" if pd.notna(n) else "derived" for n in spanned]
     except VendorLogError:
         pass  # a column off its quantisation grid: show the angles only
     return lines + ["per-joint range (degrees):", _indent(ranges.round(2).to_string())]

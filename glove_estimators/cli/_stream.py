@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import socket
 import sys
 
@@ -102,11 +101,6 @@ def command_stream(args):
                     break
     except KeyboardInterrupt:
         pass
-    except BrokenPipeError:
-        if output or args.udp:
-            raise
-        # The reader of stdout went away (``| head``): stop as for Ctrl-C, and keep Python's final flush quiet.
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     finally:
         sink.close()
     log(f"stopped after {sent} frames")

@@ -286,3 +286,19 @@ def test_the_console_script_with_debug_shows_the_traceback(console_script, files
                             capture_output=True, text=True, timeout=300)
     assert result.returncode == FAILURE
     assert result.stderr.startswith("Traceback") and "CommandError" in result.stderr
+
+
+def test_a_reader_that_stops_reading_ends_the_stream_quietly(console_script, files):
+    """``glove-calibrate stream ... | head -3``: the closed pipe ends the command, with no error."""
+    process = subprocess.Popen([str(console_script), "stream", str(files["linear"]), "--emulate",
+                                "--time-scale", "5"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    lines = [process.stdout.readline() for _ in range(3)]
+    process.stdout.close()
+    try:
+        _, err = process.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        raise
+    assert lines[0].startswith(b"host_time,") and all(line.endswith(b"\n") for line in lines)
+    assert process.returncode == 0, err
+    assert b"Traceback" not in err and b"error" not in err
