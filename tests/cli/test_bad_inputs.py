@@ -6,6 +6,7 @@ Messages of the modules below the CLI (the recording reader, ``load``) may
 change wording, so for those only the form and the exit status are checked.
 """
 
+import json
 import os
 import shutil
 import socket
@@ -15,10 +16,13 @@ from pathlib import Path
 
 import pytest
 import skops.io
+import sklearn
 from sklearn.preprocessing import StandardScaler
 
+import glove_estimators
 import glove_estimators.cli as cli
 from glove_estimators import comparison_pipelines, save, simulate_session
+from glove_estimators._persistence import FILE_FORMAT, FORMAT_VERSION
 from glove_estimators.cli import main
 from glove_estimators.recordings import write_recording
 
@@ -37,12 +41,16 @@ def files(tmp_path_factory):
         "folder": folder,
         "session": session,
         "linear": save(comparison_pipelines()["linear"].fit(X[train], y[train]), folder / "linear.skops"),
-        "foreign": save(StandardScaler().fit(X), folder / "foreign.skops"),
+        "foreign": folder / "foreign.skops",
         "missing": folder / "no-such-file.csv",
         "missing_folder": folder / "no-such-folder" / "out.csv",
         "a_file": session,
     }
     skops.io.dump({"something": "else"}, folder / "not_a_calibration.skops")
+    versions = {"library_version": glove_estimators.__version__, "sklearn_version": sklearn.__version__}
+    # A calibration file's payload around a foreign estimator, written as save would write it were it to accept one.
+    skops.io.dump({"format": FILE_FORMAT, "format_version": FORMAT_VERSION, "metadata": json.dumps(versions),
+                   "estimator": StandardScaler().fit(X)}, paths["foreign"])
     paths["not_a_calibration"] = folder / "not_a_calibration.skops"
 
     def make(name, data):
@@ -108,7 +116,7 @@ CASES = [
     ("fit-folder-as-recording", "fit {folder} -o {folder}/c.skops", FAILURE, None),
     ("fit-garbage", "fit {garbage} -o {folder}/c.skops", FAILURE, None),
     ("fit-truncated", "fit {truncated} -o {folder}/c.skops", FAILURE, "truncated.csv"),
-    ("fit-damaged-sidecar", "fit {damaged_sidecar} -o {folder}/c.skops", FAILURE, "damaged_sidecar.json"),
+    ("fit-damaged-sidecar", "fit {damaged_sidecar} -o {folder}/c.skops", FAILURE, "damaged_sidecar"),
     ("apply-garbage", "apply {linear} {garbage} -o {folder}/a.csv", FAILURE, "garbage.bin"),
     ("apply-non-utf8", "apply {linear} {non_utf8} -o {folder}/a.csv", FAILURE, "non_utf8.csv"),
     ("apply-empty", "apply {linear} {empty} -o {folder}/a.csv", FAILURE, "empty.csv"),
@@ -123,10 +131,10 @@ CASES = [
     ("apply-garbage-calibration", "apply {garbage} {session} -o {folder}/a.csv", FAILURE, "garbage.bin"),
     ("apply-recording-as-calibration", "apply {session} {session} -o {folder}/a.csv", FAILURE, "session.csv"),
     ("apply-skops-not-calibration", "apply {not_a_calibration} {session} -o {folder}/a.csv", FAILURE, None),
-    ("apply-foreign-estimator", "apply {foreign} {session} -o {folder}/a.csv", FAILURE, "StandardScaler"),
-    ("rezero-foreign-estimator", "rezero {foreign} {session} -o {folder}/r.skops", FAILURE, "StandardScaler"),
-    ("stream-foreign-estimator", "stream {foreign} --emulate --frames 1", FAILURE, "StandardScaler"),
-    ("inspect-foreign-estimator", "inspect {foreign}", FAILURE, "StandardScaler"),
+    ("apply-foreign-estimator", "apply {foreign} {session} -o {folder}/a.csv", FAILURE, "foreign.skops"),
+    ("rezero-foreign-estimator", "rezero {foreign} {session} -o {folder}/r.skops", FAILURE, "foreign.skops"),
+    ("stream-foreign-estimator", "stream {foreign} --emulate --frames 1", FAILURE, "foreign.skops"),
+    ("inspect-foreign-estimator", "inspect {foreign}", FAILURE, "foreign.skops"),
     ("stream-garbage-calibration", "stream {garbage} --emulate --frames 1", FAILURE, "garbage.bin"),
     # --- failures: outputs that cannot be written, found before any long work
     ("fit-output-folder-missing", "fit {session} -o {missing_folder}", FAILURE, "does not exist"),
