@@ -8,7 +8,7 @@ import pytest
 
 from glove_estimators import comparison_pipelines, save, simulate_session
 from glove_estimators.cli import main
-from glove_estimators.recordings import RecordingError, read_recording, write_recording
+from glove_estimators.recordings import write_recording
 
 
 def inspect(path, capsys):
@@ -113,14 +113,10 @@ def test_a_calibration_is_described_whatever_its_name(session, tmp_path, capsys)
         assert field(out, "CV score").startswith("-1.250")
 
 
-def test_a_parquet_recording_when_the_reader_supports_it(session, tmp_path, capsys):
+def test_a_parquet_recording(session, tmp_path, capsys):
     X, y, _ = session
     path = tmp_path / "session.parquet"
-    try:
-        write_recording(path, X.iloc[:400], y.iloc[:400])
-        read_recording(path)
-    except (RecordingError, ImportError) as error:
-        pytest.skip(f"this glove_estimators does not read Parquet recordings: {error}")
+    write_recording(path, X.iloc[:400], y.iloc[:400])
     status, out, err = inspect(path, capsys)
     assert status == 0, err
     assert "Parquet" in field(out, "kind") and field(out, "frames") == "400"
