@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Callable, Iterable, Iterator, Mapping
+from typing import Callable, Iterable, Iterator
 
 import numpy as np
 import pandas as pd
 from sklearn.pipeline import Pipeline
 from sklearn.utils.validation import check_is_fitted
 
-from ..hand._layouts import PAIRS
-from ..protocol._labels import FINGER_MOTIONS, MOTIONS, PAIR_MOTIONS, check_labels
+from ..protocol._labels import check_labels
+from ..protocol._steps import MotionStep  # re-exported: io is where a recording plan is used
 
 
 def _pipeline_steps(estimator) -> list:
@@ -145,61 +144,6 @@ def stream_calibrated(source, pipeline, chunk_size: int | None = None) -> Iterat
                 names_out = list(LiveCalibrator(pipeline).feature_names_out_)
             out = pd.DataFrame(out, index=chunk.index, columns=names_out)
         yield out
-
-
-@dataclass(frozen=True)
-class MotionStep:
-    """One motion of a calibration session: what the user performs, and for how many frames.
-
-    Parameters
-    ----------
-    motion : str
-        A motion of the label contract (``"flat"``, ``"fist"``, ``"zero_left"``, ...).
-    n_frames : int
-        Frames to record.
-    pair : str, default=""
-        The finger pair, required for the ``zero_*`` and ``wedge_*`` motions.
-    finger : str, default=""
-        The finger, required for ``hold_still`` and ``contact``.
-    repetition : int, default=0
-    angles : mapping of str to float, optional
-        Nominal joint angles in degrees by sensor name (e.g. the pair's
-        abduction 0 during ``zero_*``); the other sensors get NaN.
-
-    Examples
-    --------
-    >>> MotionStep("zero_both", 200, pair="index_middle", angles={"middle_index_abduction": 0.0}).pair
-    'index_middle'
-    """
-
-    motion: str
-    n_frames: int
-    pair: str = ""
-    finger: str = ""
-    repetition: int = 0
-    angles: Mapping[str, float] = field(default_factory=dict)
-
-    def __post_init__(self):
-        if self.motion not in MOTIONS:
-            raise ValueError(f"unknown motion {self.motion!r}; expected one of {', '.join(MOTIONS)}")
-        if self.motion in PAIR_MOTIONS and self.pair not in PAIRS:
-            raise ValueError(f"motion {self.motion!r} needs pair= one of {', '.join(PAIRS)}, got {self.pair!r}")
-        if self.motion in FINGER_MOTIONS and not self.finger:
-            raise ValueError(f"motion {self.motion!r} needs finger= (index, middle, ring or pinky)")
-        if int(self.n_frames) != self.n_frames or self.n_frames < 1:
-            raise ValueError(f"n_frames must be a positive whole number, got {self.n_frames!r}")
-
-    def labels(self, index, sensors) -> pd.DataFrame:
-        """The label rows of this step for ``index``, with a nominal-angle column per sensor."""
-        unknown = set(self.angles) - set(sensors)
-        if unknown:
-            raise ValueError(f"nominal angles given for {', '.join(sorted(unknown))}, which the glove "
-                             f"does not have; its sensors are {', '.join(sensors)}")
-        n_rows = len(index)
-        labels = {"motion": [self.motion] * n_rows, "pair": [self.pair] * n_rows,
-                  "finger": [self.finger] * n_rows, "repetition": np.full(n_rows, int(self.repetition))}
-        labels.update({name: np.full(n_rows, float(self.angles.get(name, np.nan))) for name in sensors})
-        return pd.DataFrame(labels, index=index)
 
 
 def record_session(source, steps: Iterable[MotionStep], on_step: Callable[[MotionStep], None] | None = None,

@@ -1,16 +1,23 @@
 """The calibration protocol and the label contract: the layer every other part reads.
 
-The label contract says what a recording's ``y`` holds; the calibrators,
-the simulator, the recordings and the serial recorder all read it from here,
-so that there is one definition of it.
+The label contract says what a recording's ``y`` holds; the protocol says
+what the user does to record it, step by step. The calibrators, the
+simulator, the recordings, the serial recorder and the docs all read them
+from here, so that there is one definition of each.
 """
 
 from ._labels import (
     FINGER_MOTIONS, LABEL_COLUMNS, MOTIONS, PAIR_MOTIONS, TRUE_PREFIX, WEDGE_MOTIONS, ZERO_MOTIONS, LabelError,
     check_labels, has_labels, nominal_angles, select,
 )
+from ._steps import (
+    JOINTS, PROTOCOL, SPREAD, WEDGE, MotionStep, ProtocolStep, ProtocolTiming, how_to_record, motion_steps,
+    motions_used_by, n_frames, needed_motions, protocol_step,
+)
 
 __all__ = [
     "FINGER_MOTIONS", "LABEL_COLUMNS", "MOTIONS", "PAIR_MOTIONS", "TRUE_PREFIX", "WEDGE_MOTIONS", "ZERO_MOTIONS",
     "LabelError", "check_labels", "has_labels", "nominal_angles", "select",
+    "JOINTS", "PROTOCOL", "SPREAD", "WEDGE", "MotionStep", "ProtocolStep", "ProtocolTiming", "how_to_record",
+    "motion_steps", "motions_used_by", "n_frames", "needed_motions", "protocol_step",
 ]

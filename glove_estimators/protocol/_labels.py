@@ -15,6 +15,7 @@ from ..hand._layouts import FINGERS, PAIRS
 #: Every motion name a recording may carry.
 MOTIONS = (
     "flat", "fist", "spread",
+    "thumb_out", "thumb_across", "wrist_down", "wrist_sideways",
     "zero_left", "zero_both", "zero_right",
     "wedge_left", "wedge_both", "wedge_right",
     "abduct_sweep", "hold_still", "contact", "free",

@@ -1,5 +1,5 @@
 """A seeded simulator of a glove user recording the paper's calibration protocol."""
 
-from ._simulator import ANGLES, PHYSICS, GlovePhysics, GloveSimulator, ProtocolTiming, simulate_session
+from ._simulator import ANGLES, DEFAULT_PHYSICS, PHYSICS, GlovePhysics, GloveSimulator, ProtocolTiming, simulate_session
 
-__all__ = ["ANGLES", "PHYSICS", "GlovePhysics", "GloveSimulator", "ProtocolTiming", "simulate_session"]
+__all__ = ["ANGLES", "DEFAULT_PHYSICS", "PHYSICS", "GlovePhysics", "GloveSimulator", "ProtocolTiming", "simulate_session"]

@@ -2,8 +2,26 @@
 
 The simulator is what every calibrator is judged on until real recordings
 exist, so its physics is written down in one frozen place
-(:class:`GlovePhysics`, registered as ``"v1"`` in :data:`PHYSICS`) and every
-parameter says what real effect it stands for.
+(:class:`GlovePhysics`, registered by name in :data:`PHYSICS`) and every
+parameter says what real effect it stands for. The user performs the steps
+of :data:`glove_estimators.protocol.PROTOCOL` and moves only the joints a
+step's instruction asks for, plus the involuntary motion a real hand has:
+a tremor of every joint, the small flexion and drift of a finger asked to
+stay still, the wobble of a pair's abduction around zero.
+
+Physics versions:
+
+``"v2"`` (the default)
+    The user follows the protocol definition: no joint moves that the
+    instruction does not ask for, and the thumb and wrist steps are recorded.
+``"v1"``
+    The simulator before the protocol became one definition. Its sensor
+    parameters are those of ``"v2"``, but its user moved the wrist, thumb
+    and palm arch in steps whose instructions never ask for it (``free``,
+    ``hold_still``, the thumb in ``zero_both``) and recorded no thumb or
+    wrist step. Those motions left the code with the protocol's second copy,
+    so ``"v1"`` now only labels numbers measured then (recordings whose
+    metadata says ``"physics": "v1"``); the simulator refuses to run it.
 """
 
 from __future__ import annotations
@@ -18,9 +36,10 @@ from scipy.optimize import least_squares
 from ..hand._layouts import FINGERS, PAIR_FINGERS, PAIR_SENSORS, PAIRS, GloveLayout, get_layout
 from ..hand._model import DEFAULT_LIMITS, DIJ_PER_PIJ, HandModel
 from ..protocol._labels import TRUE_PREFIX
+from ..protocol._steps import JOINTS, PROTOCOL, ProtocolStep, ProtocolTiming, n_frames
 
 #: Every joint angle the simulated hand has, named like the 22-sensor glove columns.
-ANGLES = tuple(DEFAULT_LIMITS)
+ANGLES = JOINTS
 
 
 @dataclass(frozen=True)
@@ -71,6 +90,13 @@ class GlovePhysics:
     abduction_wobble_deg : float
         Standard deviation of the true abduction around its nominal value
         during zero and wedge trajectories.
+    tremor_deg : float
+        Amplitude of the slow tremor of every joint of a hand at rest.
+    rest_thumb_deg : float
+        A relaxed thumb rests up to this far from the zero of each of its
+        joints (drawn once per user).
+    sweep_flex_drift_deg : float
+        Amplitude of the flexion the straight fingers drift by while they spread.
     """
 
     noise_counts: float = 0.6
@@ -91,24 +117,32 @@ class GlovePhysics:
     still_finger_leak: float = 0.04
     still_finger_drift_deg: float = 1.5
     abduction_wobble_deg: float = 0.5
+    tremor_deg: float = 0.3
+    rest_thumb_deg: float = 4.0
+    sweep_flex_drift_deg: float = 1.0
 
 
-#: Named physics versions. The calibrator issues are judged on "v1"; a change
-#: to the physics gets a new name and leaves the old one here.
-PHYSICS = MappingProxyType({"v1": GlovePhysics()})
+#: Named physics versions (see the module's notes). A change to what the
+#: simulator does gets a new name; accuracy tests pin the name they measured.
+PHYSICS = MappingProxyType({"v2": GlovePhysics()})
+#: The default physics version.
+DEFAULT_PHYSICS = "v2"
+_RETIRED_PHYSICS = {
+    "v1": "its user moved the wrist, thumb and palm arch where the protocol's instructions do not ask for it, "
+          "and no code reproduces those motions any more",
+}
 
 
-@dataclass(frozen=True)
-class ProtocolTiming:
-    """Durations of the recorded motions, in seconds."""
-
-    hold: float = 1.5
-    trajectory: float = 4.0
-    cycles: int = 2
-    sweep: float = 4.0
-    hold_still: float = 4.0
-    contact: float = 1.5
-    free: float = 6.0
+def _physics(physics) -> tuple[GlovePhysics, str]:
+    if isinstance(physics, GlovePhysics):
+        return physics, "custom"
+    if physics in _RETIRED_PHYSICS:
+        raise ValueError(f"simulator physics {physics!r} is retired: {_RETIRED_PHYSICS[physics]}; it only labels "
+                         f"numbers measured then. Use one of {', '.join(map(repr, PHYSICS))}")
+    if physics not in PHYSICS:
+        raise ValueError(f"unknown simulator physics {physics!r}; use one of {', '.join(map(repr, PHYSICS))} "
+                         f"or a GlovePhysics")
+    return PHYSICS[physics], physics
 
 
 class GloveSimulator:
@@ -122,7 +156,8 @@ class GloveSimulator:
         Seeds the user, the donning and every recording, so that the same
         arguments always give the same samples.
     physics : str or GlovePhysics
-        ``"v1"`` (the default) or a custom :class:`GlovePhysics`.
+        A name of :data:`PHYSICS` (``"v2"``, the default) or a custom
+        :class:`GlovePhysics`.
     sample_rate_hz : float
 
     Examples
@@ -136,15 +171,15 @@ class GloveSimulator:
     True
     """
 
-    def __init__(self, layout="cyberglove_22", handedness="right", seed=0, physics="v1", sample_rate_hz=100.0):
+    def __init__(self, layout="cyberglove_22", handedness="right", seed=0, physics=DEFAULT_PHYSICS,
+                 sample_rate_hz=100.0):
         self.layout: GloveLayout = get_layout(layout, handedness)
-        self.physics: GlovePhysics = PHYSICS[physics] if isinstance(physics, str) else physics
-        self.physics_name = physics if isinstance(physics, str) else "custom"
+        self.physics, self.physics_name = _physics(physics)
         self.seed = int(seed)
         self.sample_rate_hz = float(sample_rate_hz)
         self.hand = HandModel(handedness=handedness)
         rng = np.random.default_rng([self.seed, 0])
-        self.user = _draw_user(rng)
+        self.user = _draw_user(rng, self.physics)
         self.donning = _draw_donning(rng, self.layout, self.physics)
 
     # -- the sensor model -------------------------------------------------
@@ -219,13 +254,15 @@ class GloveSimulator:
 
     # -- the protocol -----------------------------------------------------
 
-    def record_session(self, n_repetitions=5, wedge_deg=25.0, timing=ProtocolTiming(), include=None):
+    def record_session(self, n_repetitions=5, wedge_deg=25.0, timing=ProtocolTiming(), include=None, still=()):
         """Record the calibration protocol ``n_repetitions`` times.
 
-        Each repetition records ``flat``, ``fist`` and ``spread``; for every
-        pair ``zero_left``/``zero_both``/``zero_right`` and the same three with
-        a wedge of ``wedge_deg`` degrees; then ``abduct_sweep``, ``hold_still``
-        for each finger, ``contact`` for each finger and ``free`` movement.
+        Each repetition performs every step of
+        :data:`~glove_estimators.protocol.PROTOCOL` in its order: the
+        postures (``flat``, ``fist``, ``spread``, the thumb and wrist steps),
+        for every pair ``zero_left``/``zero_both``/``zero_right`` and the same
+        three with a wedge of ``wedge_deg`` degrees, then ``abduct_sweep``,
+        ``hold_still`` and ``contact`` for each finger and ``free`` movement.
 
         Parameters
         ----------
@@ -236,6 +273,11 @@ class GloveSimulator:
         timing : ProtocolTiming
         include : sequence of str, optional
             Record only these motions.
+        still : sequence of str, default=()
+            Joints that stay at their rest angle through the whole session,
+            whatever a step asks (a user who never moves them, or a glove
+            whose sensor does not follow them): their sensors read the rest
+            position plus noise.
 
         Returns
         -------
@@ -245,18 +287,26 @@ class GloveSimulator:
         y : pandas.DataFrame
             Labels per DESIGN.md section 3, with ``true_<sensor>`` columns.
         """
-        builder = _Recorder(self, timing, wedge_deg)
+        unknown = sorted(set(still) - set(ANGLES))
+        if unknown:
+            raise ValueError(f"still= names {', '.join(map(repr, unknown))}, which the hand has no joint of; "
+                             f"its joints are {', '.join(ANGLES)}")
+        builder = _Recorder(self, timing, wedge_deg, tuple(still))
         for rep in range(n_repetitions):
             rng = np.random.default_rng([self.seed, 1, rep])
-            for motion, kwargs in builder.protocol():
-                if include is None or motion in include:
-                    builder.record(motion, rep, rng, **kwargs)
+            for step in PROTOCOL:
+                if include is None or step.motion in include:
+                    builder.record(step, rep, rng)
         return builder.finish()
 
 
 def simulate_session(layout="cyberglove_22", handedness="right", seed=0, n_repetitions=5, wedge_deg=25.0,
-                     physics="v1", sample_rate_hz=100.0):
+                     physics=DEFAULT_PHYSICS, sample_rate_hz=100.0, still=()):
     """Simulate a whole calibration session: ``GloveSimulator(...).record_session(...)``.
+
+    ``still`` names joints that never move (see
+    :meth:`GloveSimulator.record_session`), e.g. ``("wrist_pitch",
+    "wrist_yaw")`` for a user who keeps the wrist on the table.
 
     Examples
     --------
@@ -268,13 +318,13 @@ def simulate_session(layout="cyberglove_22", handedness="right", seed=0, n_repet
     ('cyberglove_22', 'right')
     """
     sim = GloveSimulator(layout, handedness, seed, physics, sample_rate_hz)
-    return sim.record_session(n_repetitions=n_repetitions, wedge_deg=wedge_deg)
+    return sim.record_session(n_repetitions=n_repetitions, wedge_deg=wedge_deg, still=still)
 
 
 # -- users and donnings ---------------------------------------------------
 
-def _draw_user(rng):
-    """The user's own hand: how far they really flex in a fist and spread in the spread posture."""
+def _draw_user(rng, physics):
+    """The user's own hand: how far they really flex in a fist, spread, and reach with thumb and wrist."""
     fist = {}
     for f in FINGERS:
         fist[f"{f}_mpj"] = rng.normal(86.0, 3.0)
@@ -284,7 +334,13 @@ def _draw_user(rng):
                 thumb_abduction=rng.normal(15.0, 3.0), palm_arch=rng.normal(24.0, 3.0))
     spread = {"middle_index_abduction": rng.normal(28.0, 2.0), "ring_middle_abduction": rng.normal(19.0, 1.5),
               "pinky_ring_abduction": rng.normal(27.0, 2.0)}
-    return {"fist": fist, "spread": spread}
+    # How far this user's thumb and wrist go in the thumb and wrist steps (the static limits are 70, 60, 80, 20).
+    reach = {"thumb_abduction": rng.normal(60.0, 4.0), "thumb_rotation": rng.normal(52.0, 4.0),
+             "wrist_pitch": rng.normal(72.0, 5.0), "wrist_yaw": rng.normal(17.0, 2.0)}
+    rest = {a: 0.0 for a in ANGLES}
+    rest.update({a: rng.uniform(0.0, physics.rest_thumb_deg)
+                 for a in ("thumb_rotation", "thumb_abduction", "thumb_mpj", "thumb_ij")})
+    return {"fist": fist, "spread": spread, "reach": reach, "rest": rest}
 
 
 def _draw_donning(rng, layout, physics):
@@ -340,115 +396,93 @@ def _smooth_noise(rng, n, rate, amplitude, bandwidth_hz=0.5):
 class _Recorder:
     """Accumulates labelled segments of true angles, then senses them all at once."""
 
-    def __init__(self, sim: GloveSimulator, timing: ProtocolTiming, wedge_deg: float):
-        self.sim, self.timing, self.wedge = sim, timing, float(wedge_deg)
+    def __init__(self, sim: GloveSimulator, timing: ProtocolTiming, wedge_deg: float, still: tuple[str, ...] = ()):
+        self.sim, self.timing, self.wedge, self.still = sim, timing, float(wedge_deg), still
         self.segments, self.labels, self.nominals = [], [], []
         self.sense_rng = np.random.default_rng([sim.seed, 2])
 
-    def protocol(self):
-        yield "flat", {}
-        yield "fist", {}
-        yield "spread", {}
-        for pair in PAIRS:
-            for kind in ("zero", "wedge"):
-                for side in ("left", "both", "right"):
-                    yield f"{kind}_{side}", {"pair": pair}
-        yield "abduct_sweep", {}
-        for finger in FINGERS:
-            yield "hold_still", {"finger": finger}
-        for finger in FINGERS:
-            yield "contact", {"finger": finger}
-        yield "free", {}
-
-    def n(self, seconds):
-        return max(2, int(round(seconds * self.sim.sample_rate_hz)))
-
     def rest(self, n, rng):
-        """The relaxed flat hand, with the small tremor a real hand has."""
-        angles = {a: np.zeros(n) for a in ANGLES}
-        for a in ("thumb_rotation", "thumb_abduction", "thumb_mpj", "thumb_ij"):
-            angles[a] = np.full(n, rng.uniform(0.0, 4.0))
-        for a in ANGLES:
-            angles[a] = angles[a] + _smooth_noise(rng, n, self.sim.sample_rate_hz, 0.3)
-        return angles
+        """The user's relaxed hand, with the small tremor a real hand has."""
+        rate, tremor = self.sim.sample_rate_hz, self.sim.physics.tremor_deg
+        return {a: self.sim.user["rest"][a] + _smooth_noise(rng, n, rate, tremor) for a in ANGLES}
 
-    def record(self, motion, rep, rng, pair="", finger=""):
-        p, user = self.sim.physics, self.sim.user
-        nominal = {}
-        if motion in ("flat", "fist", "spread"):
-            n = self.n(self.timing.hold)
-            angles = self.rest(n, rng)
-            if motion == "flat":
-                nominal = {a: 0.0 for a in ANGLES}
-            elif motion == "fist":
-                for a, v in user["fist"].items():
-                    angles[a] = angles[a] + v
-                # Protocol defaults from the static constraints; the user's real fist differs a little.
-                nominal = {a: DEFAULT_LIMITS[a].high for a in user["fist"]
-                           if a not in ("thumb_rotation", "thumb_abduction")}
-                nominal.update({a: 0.0 for a in PAIR_SENSORS.values()})
-            else:
-                for a, v in user["spread"].items():
-                    angles[a] = angles[a] + v
-                # The spread is measured (with a wedge or a goniometer) to the nearest degree.
-                nominal = {a: float(np.round(v)) for a, v in user["spread"].items()}
-                nominal.update({f"{f}_mpj": 0.0 for f in FINGERS})
-        elif motion.startswith(("zero_", "wedge_")):
-            kind, side = motion.split("_")
-            n = self.n(self.timing.trajectory)
-            angles = self.rest(n, rng)
-            abduction = 0.0 if kind == "zero" else self.wedge
-            amplitude = 1.0 if kind == "zero" else 0.8  # a wedge between the fingers stops a full clench
-            profile = _bumps(n, self.timing.cycles) * amplitude * rng.uniform(0.92, 1.0)
-            left, right = PAIR_FINGERS[pair]
-            moving = {"left": [left], "right": [right], "both": list(FINGERS)}[side]
-            for f in moving:
-                mpj = user["fist"][f"{f}_mpj"] * profile
-                angles[f"{f}_mpj"] += mpj
-                # Along a table edge the finger stays nearly straight; in a fist it curls.
-                angles[f"{f}_pij"] += mpj * (1.1 if side == "both" else 0.3)
-                angles[f"{f}_dij"] += DIJ_PER_PIJ * mpj * (1.1 if side == "both" else 0.3)
-            if side == "both":
-                angles["thumb_mpj"] += 0.5 * user["fist"]["thumb_mpj"] * profile
-            else:
-                still = right if side == "left" else left
-                leak = p.still_finger_leak * angles[f"{moving[0]}_mpj"]
-                drift = np.abs(_smooth_noise(rng, n, self.sim.sample_rate_hz, p.still_finger_drift_deg))
-                angles[f"{still}_mpj"] += leak + drift
-            sensor = PAIR_SENSORS[pair]
-            angles[sensor] += abduction + rng.normal(0.0, p.abduction_wobble_deg) \
-                + _smooth_noise(rng, n, self.sim.sample_rate_hz, p.abduction_wobble_deg / 2)
-            nominal = {sensor: abduction}
-        elif motion == "abduct_sweep":
-            n = self.n(self.timing.sweep)
-            angles = self.rest(n, rng)
-            profile = _bumps(n, self.timing.cycles)
-            for a, v in user["spread"].items():
-                angles[a] += v * profile
-            for f in FINGERS:
-                angles[f"{f}_mpj"] += np.abs(_smooth_noise(rng, n, self.sim.sample_rate_hz, 1.0))
-            nominal = {f"{f}_mpj": 0.0 for f in FINGERS}
-        elif motion == "hold_still":
-            n = self.n(self.timing.hold_still)
-            angles = self._free_angles(n, rng)
-            angles[f"{finger}_mpj"] = np.abs(_smooth_noise(rng, n, self.sim.sample_rate_hz, p.still_finger_drift_deg))
-            angles[f"{finger}_mpj"] += p.still_finger_leak * _neighbour_flexion(angles, finger)
-            nominal = {f"{finger}_mpj": 0.0}
-        elif motion == "contact":
-            n = self.n(self.timing.contact)
-            angles = self.rest(n, rng)
-            pose = self._contact_pose(finger, rng)
-            pose[f"{finger}_dij"] = DIJ_PER_PIJ * pose[f"{finger}_pij"]  # as the contact solver assumed
-            for a, v in pose.items():
-                angles[a] = angles[a] + v
-        elif motion == "free":
-            angles = self._free_angles(self.n(self.timing.free), rng)
-        else:
-            raise ValueError(f"unknown motion {motion!r}")
+    def record(self, step: ProtocolStep, rep, rng):
+        n = n_frames(step.seconds(self.timing), self.sim.sample_rate_hz)
+        rest = self.rest(n, rng)
+        angles = dict(rest)
+        _MOTIONS[step.motion](self, step, angles, n, rng)
+        # Only what the step asks moves; a joint held still keeps its involuntary motion.
+        for a in ANGLES:
+            if a in self.still:
+                angles[a] = np.full(n, self.sim.user["rest"][a])
+            elif a not in step.moves and a not in step.still:
+                angles[a] = rest[a]
         self._clip_to_limits(angles)
+        spread = {s: float(np.round(v)) for s, v in self.sim.user["spread"].items()}  # measured to the degree
         self.segments.append(angles)
-        self.labels.append((motion, pair, finger, rep, len(angles[ANGLES[0]])))
-        self.nominals.append(nominal)
+        self.labels.append((step.motion, step.pair, step.finger, rep, n))
+        self.nominals.append(step.nominal_angles(self.wedge, spread))
+
+    # -- the motions, each changing only the joints its step moves or holds still --
+
+    def _posture(self, step, angles, n, rng):
+        """Held postures: the user's own fist, spread, or reach of the thumb or wrist."""
+        user = self.sim.user
+        target = {"fist": user["fist"], "spread": user["spread"]}.get(step.motion, user["reach"])
+        for a in step.moves:
+            angles[a] = angles[a] + target[a]
+
+    def _trajectory(self, step, angles, n, rng):
+        """A zero or wedge trajectory of one pair (the paper's section 4.2)."""
+        p, user, rate = self.sim.physics, self.sim.user, self.sim.sample_rate_hz
+        kind, side = step.motion.split("_")
+        abduction = 0.0 if kind == "zero" else self.wedge
+        amplitude = 1.0 if kind == "zero" else 0.8  # a wedge between the fingers stops a full clench
+        profile = _bumps(n, self.timing.cycles) * amplitude * rng.uniform(0.92, 1.0)
+        left, right = PAIR_FINGERS[step.pair]
+        moving = {"left": [left], "right": [right], "both": list(FINGERS)}[side]
+        for f in moving:
+            mpj = user["fist"][f"{f}_mpj"] * profile
+            angles[f"{f}_mpj"] = angles[f"{f}_mpj"] + mpj
+            # Along a table edge the finger stays nearly straight; in a fist it curls.
+            angles[f"{f}_pij"] = angles[f"{f}_pij"] + mpj * (1.1 if side == "both" else 0.3)
+            angles[f"{f}_dij"] = angles[f"{f}_dij"] + DIJ_PER_PIJ * mpj * (1.1 if side == "both" else 0.3)
+        if side != "both":
+            still = right if side == "left" else left
+            leak = p.still_finger_leak * angles[f"{moving[0]}_mpj"]
+            drift = np.abs(_smooth_noise(rng, n, rate, p.still_finger_drift_deg))
+            angles[f"{still}_mpj"] = angles[f"{still}_mpj"] + leak + drift
+        sensor = PAIR_SENSORS[step.pair]
+        angles[sensor] = angles[sensor] + abduction + rng.normal(0.0, p.abduction_wobble_deg) \
+            + _smooth_noise(rng, n, rate, p.abduction_wobble_deg / 2)
+
+    def _abduct_sweep(self, step, angles, n, rng):
+        p, rate = self.sim.physics, self.sim.sample_rate_hz
+        profile = _bumps(n, self.timing.cycles)
+        for a, v in self.sim.user["spread"].items():
+            angles[a] = angles[a] + v * profile
+        for f in FINGERS:
+            angles[f"{f}_mpj"] = angles[f"{f}_mpj"] + np.abs(_smooth_noise(rng, n, rate, p.sweep_flex_drift_deg))
+
+    def _hold_still(self, step, angles, n, rng):
+        p, finger = self.sim.physics, step.finger
+        free = self._free_angles(n, rng)
+        for a in step.moves:
+            angles[a] = free[a]
+        held = f"{finger}_mpj"
+        angles[held] = np.abs(_smooth_noise(rng, n, self.sim.sample_rate_hz, p.still_finger_drift_deg))
+        angles[held] = angles[held] + p.still_finger_leak * _neighbour_flexion(angles, finger)
+
+    def _contact(self, step, angles, n, rng):
+        pose = self._contact_pose(step.finger, rng)
+        pose[f"{step.finger}_dij"] = DIJ_PER_PIJ * pose[f"{step.finger}_pij"]  # as the contact solver assumed
+        for a, v in pose.items():
+            angles[a] = angles[a] + v
+
+    def _free(self, step, angles, n, rng):
+        free = self._free_angles(n, rng)
+        for a in step.moves:
+            angles[a] = free[a]
 
     def _free_angles(self, n, rng):
         angles = {}
@@ -524,3 +558,14 @@ class _Recorder:
         X.attrs.update(metadata)
         y.attrs.update(metadata)
         return X, y
+
+
+#: How the simulated user performs each motion of the protocol.
+_MOTIONS = {
+    "flat": lambda *args: None, "fist": _Recorder._posture, "spread": _Recorder._posture,
+    "thumb_out": _Recorder._posture, "thumb_across": _Recorder._posture, "wrist_down": _Recorder._posture,
+    "wrist_sideways": _Recorder._posture,
+    **{f"{kind}_{side}": _Recorder._trajectory for kind in ("zero", "wedge") for side in ("left", "both", "right")},
+    "abduct_sweep": _Recorder._abduct_sweep, "hold_still": _Recorder._hold_still, "contact": _Recorder._contact,
+    "free": _Recorder._free,
+}

@@ -13,7 +13,10 @@ from glove_estimators.hand import FINGERS, PAIRS, HandModel, get_layout
 from glove_estimators.recordings import (
     LABEL_COLUMNS, MOTIONS, PAIR_MOTIONS, TRUE_PREFIX, WEDGE_MOTIONS, ZERO_MOTIONS, check_labels, select,
 )
-from glove_estimators.simulation import ANGLES, PHYSICS, GlovePhysics, GloveSimulator, simulate_session
+from glove_estimators.protocol import PROTOCOL
+from glove_estimators.simulation import (
+    ANGLES, DEFAULT_PHYSICS, PHYSICS, GlovePhysics, GloveSimulator, simulate_session,
+)
 
 SEEDS = range(5)
 PAIR_FINGERS = {"index_middle": ("index", "middle"), "middle_ring": ("middle", "ring"),
@@ -243,7 +246,7 @@ def test_counts_are_the_noise_free_response_to_the_true_angles_plus_small_noise(
 
 
 def test_without_noise_the_counts_are_the_rounded_clipped_response():
-    quiet = dataclasses.replace(PHYSICS["v1"], noise_counts=0.0)
+    quiet = dataclasses.replace(PHYSICS["v2"], noise_counts=0.0)
     sim = GloveSimulator("5dt_16", seed=5, physics=quiet)
     X, y = sim.record_session(n_repetitions=1, include=("flat", "fist", "zero_both", "free"))
     clean = sim.noise_free_counts(truth(y))
@@ -252,15 +255,23 @@ def test_without_noise_the_counts_are_the_rounded_clipped_response():
     assert X.attrs["simulator"]["physics"] == "custom"
 
 
-def test_physics_v1_is_the_default_and_frozen():
+def test_physics_v2_is_the_default_and_frozen():
     sim = GloveSimulator()
-    assert sim.physics is PHYSICS["v1"]
-    assert sim.physics_name == "v1"
-    assert isinstance(PHYSICS["v1"], GlovePhysics)
+    assert DEFAULT_PHYSICS == "v2"
+    assert sim.physics is PHYSICS["v2"]
+    assert sim.physics_name == "v2"
+    assert isinstance(PHYSICS["v2"], GlovePhysics)
     with pytest.raises(TypeError):
-        PHYSICS["v2"] = GlovePhysics()
+        PHYSICS["v3"] = GlovePhysics()
     with pytest.raises(dataclasses.FrozenInstanceError):
-        PHYSICS["v1"].noise_counts = 0.0
+        PHYSICS["v2"].noise_counts = 0.0
+
+
+def test_the_retired_physics_v1_is_refused_with_the_reason():
+    with pytest.raises(ValueError, match=r"'v1' is retired: its user moved the wrist.*Use one of 'v2'"):
+        GloveSimulator(physics="v1")
+    with pytest.raises(ValueError, match=r"unknown simulator physics 'v9'"):
+        simulate_session(physics="v9")
 
 
 # -- the user's hand during the protocol -----------------------------------------
@@ -424,3 +435,81 @@ def test_the_oracle_gain_is_degrees_per_count_at_zero_flexion():
             left, right = sim.layout[sensor].neighbours
             s0 = sim.true_zero_abduction_reading(pair, flat[left].to_numpy(), flat[right].to_numpy())
             assert s0[0] == pytest.approx(flat[sensor][0])
+
+
+# -- the user does what the protocol's instruction says, and nothing else -------------
+
+@pytest.fixture(scope="module")
+def followed():
+    """One repetition of the whole protocol with the simulator that made it."""
+    sim = GloveSimulator("cyberglove_22", seed=4)
+    X, y = sim.record_session(n_repetitions=1)
+    return sim, X, y
+
+
+def deviation_from_rest(sim, y, rows, joint):
+    return np.abs(y.loc[rows, TRUE_PREFIX + joint].to_numpy() - sim.user["rest"][joint])
+
+
+@pytest.mark.parametrize("step", PROTOCOL, ids=lambda step: step.name)
+def test_joints_the_step_does_not_name_stay_at_rest_with_a_tremor(followed, step):
+    sim, _, y = followed
+    rows = select(y, step.motion, pair=step.pair or None, finger=step.finger or None)
+    assert rows.sum() > 100
+    tremor_bound = 3 * sim.physics.tremor_deg
+    for joint in ANGLES:
+        if joint not in step.moves and joint not in step.still:
+            worst = deviation_from_rest(sim, y, rows, joint).max()
+            assert worst < tremor_bound, (step.name, joint, worst)
+
+
+@pytest.mark.parametrize("step", [s for s in PROTOCOL if s.still], ids=lambda step: step.name)
+def test_joints_held_still_move_only_a_little(followed, step):
+    # Involuntary: a leak of the moving finger's flexion, a slow drift, the abduction's wobble.
+    sim, _, y = followed
+    rows = select(y, step.motion, pair=step.pair or None, finger=step.finger or None)
+    for joint in step.still:
+        worst = deviation_from_rest(sim, y, rows, joint).max()
+        assert worst < 8.0, (step.name, joint, worst)
+
+
+@pytest.mark.parametrize("step", PROTOCOL, ids=lambda step: step.name)
+def test_the_joints_a_step_moves_really_move(followed, step):
+    sim, _, y = followed
+    rows = select(y, step.motion, pair=step.pair or None, finger=step.finger or None)
+    if step.motion == "flat":
+        assert step.moves == ()
+        return
+    moved = [j for j in step.moves if deviation_from_rest(sim, y, rows, j).max() > 5.0]
+    assert moved, step.name
+    for joint in step.swept:  # the joints record checks for a full sweep
+        assert np.ptp(y.loc[rows, TRUE_PREFIX + joint]) > 45.0, (step.name, joint)
+
+
+def test_the_thumb_and_wrist_steps_reach_their_nominal_angles(followed):
+    sim, _, y = followed
+    for motion, joint in (("thumb_out", "thumb_abduction"), ("thumb_across", "thumb_rotation"),
+                          ("wrist_down", "wrist_pitch"), ("wrist_sideways", "wrist_yaw")):
+        rows = select(y, motion)
+        nominal = y.loc[rows, joint].to_numpy()
+        true = y.loc[rows, TRUE_PREFIX + joint].to_numpy()
+        assert (nominal == HandModel().limit(joint)[1]).all()
+        # The user's own reach falls a little short of the static constraint, as a real one does.
+        assert 0.6 * nominal[0] < np.median(true) < nominal[0], (motion, float(np.median(true)))
+
+
+def test_still_joints_stay_at_rest_for_the_whole_session():
+    still = ("wrist_pitch", "wrist_yaw", "thumb_rotation", "thumb_mpj", "thumb_ij", "thumb_abduction", "palm_arch")
+    sim = GloveSimulator("cyberglove_22", seed=2)
+    X, y = sim.record_session(n_repetitions=1, include=("flat", "fist", "thumb_across", "wrist_down", "contact",
+                                                        "free"), still=still)
+    for joint in still:
+        assert (y[TRUE_PREFIX + joint] == sim.user["rest"][joint]).all(), joint
+        # The sensor reads the rest position plus the electrical noise: a few counts at most.
+        assert np.ptp(X[joint]) <= 0.5 + 2 * 5 * sim.physics.noise_counts, joint
+    assert np.ptp(y["true_index_mpj"]) > 60.0  # the rest of the hand still does the protocol
+
+
+def test_still_names_only_joints_of_the_hand():
+    with pytest.raises(ValueError, match=r"still= names 'wrist_roll', which the hand has no joint of"):
+        simulate_session(n_repetitions=1, still=("wrist_roll",))
