@@ -5,84 +5,35 @@ from __future__ import annotations
 import contextlib
 import sys
 from pathlib import Path
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pandas as pd
 
-from ..hand._layouts import FINGERS, PAIR_SENSORS, PAIRS
-from ..hand._model import DEFAULT_LIMITS
-from ..io import CyberGloveSource, GloveEmulator, MotionStep
+from ..hand._layouts import FINGERS, PAIR_SENSORS
+from ..io import CyberGloveSource, GloveEmulator
+from ..protocol import MotionStep, ProtocolTiming, motion_steps
 from ..recordings import check_labels, write_recording
 from ..simulation import GloveSimulator
 from ._commands import CommandError, log
 from ._progress import ProgressBar
 
-#: A moving finger must sweep at least this fraction of the glove's count range.
+#: A swept joint must cover at least this fraction of the glove's count range.
 MIN_WORKSPACE_FRACTION = 0.2
-#: The finger asked to stay still may move at most this fraction of what the moving finger did.
+#: A joint asked to stay still may move at most this fraction of what the swept joint did.
 MAX_STILL_FRACTION = 0.25
-
-
-def instruction(step: MotionStep, wedge_deg: float) -> str:
-    """What to do, in plain words."""
-    first, second = step.pair.split("_") if step.pair else ("", "")
-    wedge = f"With the {wedge_deg:g}-degree wedge held between your {first} and {second} fingers, "
-    texts = {
-        "flat": "Lay your hand flat on the table, fingers straight and together, thumb alongside, and hold still",
-        "fist": "Make a tight fist and hold it",
-        "spread": "Lay your hand flat with the fingers straight and spread them as far as they go; hold it",
-        "zero_left": f"Lay your hand flat on the table edge and slowly bend only your {first} finger down and back, "
-                     f"twice; keep your {second} finger flat and touching it",
-        "zero_both": f"Keeping your {first} and {second} fingers together, slowly clench a fist and open it, twice",
-        "zero_right": f"Lay your hand flat on the table edge and slowly bend only your {second} finger down and "
-                      f"back, twice; keep your {first} finger flat and touching it",
-        "abduct_sweep": "With your hand flat on the table and fingers straight, spread them wide and close them, "
-                        "twice",
-        "hold_still": f"Keep your {step.finger} finger flat on a CD case and move the other fingers freely",
-        "contact": f"Touch the tip of your thumb to the tip of your {step.finger} finger and hold it",
-        "free": "Move your fingers freely",
-    }
-    if step.motion.startswith("wedge_"):
-        side = step.motion.split("_")[1]
-        moves = {"left": f"bend only your {first} finger down and back, twice",
-                 "both": "slowly clench a fist around it and open it, twice",
-                 "right": f"bend only your {second} finger down and back, twice"}[side]
-        return wedge + ("keep them pressed against it and " if side == "both" else "hand flat on the table edge, ") + moves
-    return texts[step.motion]
 
 
 def protocol_steps(n_repetitions=5, sample_rate_hz=100.0, wedge_deg=25.0, hold_s=1.5, motion_s=4.0,
                    spread_deg=None, motions=None):
-    """The paper's protocol as MotionSteps, with the nominal angles a user can know.
+    """The protocol's steps to record (:func:`~glove_estimators.protocol.motion_steps`), timed in seconds.
 
-    ``spread_deg`` gives the measured spread per pair, defaulting to the static
-    constraints; ``motions`` restricts the list (the order is the protocol's).
+    Held postures last ``hold_s``, moving steps ``motion_s``; ``spread_deg``
+    gives the measured spread per pair, defaulting to the static constraints;
+    ``motions`` restricts the list (the order is the protocol's).
     """
-    spread_deg = {**{pair: DEFAULT_LIMITS[PAIR_SENSORS[pair]].high for pair in PAIRS}, **(spread_deg or {})}
-    hold, motion = int(round(hold_s * sample_rate_hz)), int(round(motion_s * sample_rate_hz))
-    flat = {name: 0.0 for name in DEFAULT_LIMITS}
-    fist = {name: lim.high for name, lim in DEFAULT_LIMITS.items()
-            if name.endswith(("_mpj", "_pij", "_dij", "thumb_ij")) or name == "palm_arch"}
-    fist.update({sensor: 0.0 for sensor in PAIR_SENSORS.values()})
-    spread = {PAIR_SENSORS[pair]: float(deg) for pair, deg in spread_deg.items()}
-    spread.update({f"{f}_mpj": 0.0 for f in FINGERS})
-    steps = []
-    for rep in range(n_repetitions):
-        steps += [MotionStep("flat", hold, repetition=rep, angles=flat),
-                  MotionStep("fist", hold, repetition=rep, angles=fist),
-                  MotionStep("spread", hold, repetition=rep, angles=spread)]
-        for pair in PAIRS:
-            for kind, angle in (("zero", 0.0), ("wedge", float(wedge_deg))):
-                for side in ("left", "both", "right"):
-                    steps.append(MotionStep(f"{kind}_{side}", motion, pair=pair, repetition=rep,
-                                            angles={PAIR_SENSORS[pair]: angle}))
-        steps.append(MotionStep("abduct_sweep", motion, repetition=rep, angles={f"{f}_mpj": 0.0 for f in FINGERS}))
-        steps += [MotionStep("hold_still", motion, finger=f, repetition=rep, angles={f"{f}_mpj": 0.0})
-                  for f in FINGERS]
-        steps += [MotionStep("contact", hold, finger=f, repetition=rep) for f in FINGERS]
-        steps.append(MotionStep("free", int(1.5 * motion), repetition=rep))
-    return [s for s in steps if motions is None or s.motion in motions]
+    return motion_steps(n_repetitions, sample_rate_hz, wedge_deg, ProtocolTiming.from_seconds(hold_s, motion_s),
+                        spread_deg, motions)
 
 
 @dataclass
@@ -92,27 +43,38 @@ class CheckResult:
 
 
 def check_motion(step: MotionStep, X: pd.DataFrame, count_range, glove_errors=0) -> CheckResult:
-    """Did the glove answer, did the moving finger cover its workspace, did the still finger stay still?"""
+    """Did the glove answer, did the swept joints cover their workspace, did the still ones stay still?
+
+    The joints come from the step's protocol definition. An abduction sensor
+    is not checked for stillness: its reading follows its neighbours'
+    flexion even when the spread stays still, which is what the protocol measures.
+    """
     problems = []
     if len(X) < step.n_frames:
         problems.append(f"the glove sent {len(X)} of {step.n_frames} frames")
     if glove_errors:
         problems.append(f"the glove reported {glove_errors} error(s)")
+    definition = step.step
     span = count_range[1] - count_range[0]
-    if step.motion in ("zero_left", "zero_right", "wedge_left", "wedge_right", "zero_both", "wedge_both"):
-        first, second = step.pair.split("_")
-        side = step.motion.split("_")[1]
-        moving = {"left": [first], "right": [second], "both": [first, second]}[side]
-        still = {"left": [second], "right": [first], "both": []}[side]
-        sweeps = {f: _sweep(X, f"{f}_mpj") for f in (first, second)}
-        for finger in moving:
-            if sweeps[finger] < MIN_WORKSPACE_FRACTION * span:
-                problems.append(f"your {finger} finger moved only {sweeps[finger]:.0f} counts; bend it fully")
-        moved = max(sweeps[f] for f in moving)
-        for finger in still if moved >= MIN_WORKSPACE_FRACTION * span else ():
-            if sweeps[finger] > MAX_STILL_FRACTION * moved:
-                problems.append(f"your {finger} finger should stay still but moved {sweeps[finger]:.0f} counts")
+    swept = [j for j in definition.swept if j in X.columns]
+    sweeps = {j: _sweep(X, j) for j in swept}
+    for joint in swept:
+        if sweeps[joint] < MIN_WORKSPACE_FRACTION * span:
+            problems.append(f"your {_body_part(joint)} moved only {sweeps[joint]:.0f} counts; bend it fully")
+    moved = max(sweeps.values(), default=0.0)
+    if swept and moved >= MIN_WORKSPACE_FRACTION * span:
+        for joint in definition.still:
+            if joint in X.columns and joint not in PAIR_SENSORS.values():
+                sweep = _sweep(X, joint)
+                if sweep > MAX_STILL_FRACTION * moved:
+                    problems.append(f"your {_body_part(joint)} should stay still but moved {sweep:.0f} counts")
     return CheckResult(not problems, problems)
+
+
+def _body_part(joint):
+    """``"index finger"`` for ``index_mpj``; the joint's own name otherwise."""
+    finger = joint.split("_")[0]
+    return f"{finger} finger" if finger in FINGERS else joint.replace("_", " ")
 
 
 def _sweep(X, column):
@@ -171,9 +133,8 @@ def guided_recording(source, steps, wedge_deg=25.0, ask=None, perform=None, max_
     sensors = list(source.columns)
     for number, step in enumerate(steps, start=1):
         for attempt in range(1, max_attempts + 1):
-            print(f"\n[{number}/{len(steps)}] {step.motion}{' ' + step.pair if step.pair else ''}"
-                  f"{' ' + step.finger if step.finger else ''} (repetition {step.repetition}): "
-                  f"{instruction(step, wedge_deg)}.", file=out, flush=True)
+            print(f"\n[{number}/{len(steps)}] {step.step.name} (repetition {step.repetition}): "
+                  f"{step.step.instruction(wedge_deg)}.", file=out, flush=True)
             if perform is not None:
                 perform(step)
             source.flush()
@@ -187,6 +148,8 @@ def guided_recording(source, steps, wedge_deg=25.0, ask=None, perform=None, max_
                 print("  keeping it as it is.", file=out, flush=True)
                 break
         recorded.append(X)
+        # The protocol names every joint of the hand; a glove without DIJ sensors records the others.
+        step = replace(step, angles={name: angle for name, angle in step.angles.items() if name in sensors})
         labels.append(step.labels(X.index, sensors))
         if on_done is not None:
             on_done(step)
@@ -228,8 +191,8 @@ def open_glove(port=None, emulate=False, layout="cyberglove_22", seed=0, time_sc
 
 
 def command_record(args):
-    steps = protocol_steps(args.repetitions, wedge_deg=args.wedge_deg, motion_s=args.motion_seconds,
-                       hold_s=args.hold_seconds)
+    steps = protocol_steps(args.repetitions, args.rate, wedge_deg=args.wedge_deg, motion_s=args.motion_seconds,
+                           hold_s=args.hold_seconds)
     ask = None if args.yes else _ask_terminal
     with open_glove(args.port, args.emulate, args.layout, args.seed, args.time_scale, args.emulate_mistake,
                     args.wedge_deg, args.rate, args.repetitions) as (source, perform):

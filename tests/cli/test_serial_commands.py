@@ -11,6 +11,7 @@ from glove_estimators import comparison_pipelines, load, save
 from glove_estimators.cli import main
 from glove_estimators.cli._record import check_motion, protocol_steps
 from glove_estimators.io import MotionStep
+from glove_estimators.protocol import PROTOCOL
 from glove_estimators.recordings import read_recording
 
 
@@ -29,11 +30,12 @@ def test_record_guides_checks_redoes_and_saves(recorded, capsys):
     steps = protocol_steps(1)
     # Plain-word instructions, one per motion, and the failed motion announced twice.
     assert "slowly bend only your index finger down and back, twice" in text
-    assert text.count("[4/31] zero_left index_middle") == 2
+    number = next(k for k, step in enumerate(steps, start=1) if step.motion == "zero_left")
+    assert text.count(f"[{number}/{len(steps)}] zero_left index_middle") == 2
     assert "check failed: your index finger moved only" in text
     recording = read_recording(out)
     assert len(recording.X) == sum(step.n_frames for step in steps)
-    assert list(recording.y["motion"].unique())[:4] == ["flat", "fist", "spread", "zero_left"]
+    assert list(recording.y["motion"].unique()) == list(dict.fromkeys(step.motion for step in PROTOCOL))
     # The kept zero_left is the redone one: the index finger really bends there.
     zero_left = recording.X[((recording.y["motion"] == "zero_left") & (recording.y["pair"] == "index_middle"))
                             .to_numpy()]
