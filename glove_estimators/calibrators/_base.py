@@ -22,6 +22,10 @@ class CalibrationError(ValueError):
     """The recording cannot calibrate a sensor; the message says which posture to record again."""
 
 
+class CalibrationWarning(UserWarning):
+    """A fit calibrated some sensors by a documented fallback instead of their readings; it names them."""
+
+
 @dataclass(frozen=True)
 class OwnedColumn:
     """A column a calibrator converts: its position in X and what the layout knows of it."""

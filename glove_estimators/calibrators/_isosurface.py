@@ -14,6 +14,7 @@ from ..maths import (
     lut_lookup_point,
 )
 from ..protocol._labels import ZERO_MOTIONS, nominal_angles, select
+from ..protocol._steps import how_to_record
 from ._base import BaseCalibrator, CalibrationError, reading_resolution
 
 #: Up to this many rows, transform evaluates S0 point by point in Python floats (see _transform_rows).
@@ -229,7 +230,7 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         if not mask.any():
             raise CalibrationError(
                 f"pair {pair!r} has no '{motion}' trajectory, which {type(self).__name__} needs for "
-                f"{col.column!r}; record it: {_HOW_TO_RECORD[motion].format(pair=pair.replace('_', ' and '))}")
+                f"{col.column!r}; record {how_to_record(motion, pair)}")
         points = X[mask][:, [left, right, col.position]].astype(np.float64)
         moving = {"zero_left": [0], "zero_right": [1], "zero_both": [0, 1]}[motion]
         for k in moving:
@@ -240,15 +241,15 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
                 raise CalibrationError(
                     f"the {finger} finger never moved during '{motion}' of pair {pair!r}: its flex readings span "
                     f"{span:g}, under {MIN_TRAJECTORY_SPAN_IN_STEPS} reading steps ({step:.2g}); record "
-                    f"'{motion}' again, bending the {finger} finger fully")
+                    f"{how_to_record(motion, pair)} again, bending the {finger} finger fully")
         return points
 
     def _gain(self, X, labels, col, left, right, pair, surface):
         mask = select(labels, "spread")
         if not mask.any():
             raise CalibrationError(
-                f"pair {pair!r} has no 'spread' posture, which sets the gain of {col.column!r}; record it: "
-                f"fingers straight, spread as far as they go, with the spread angle as nominal label")
+                f"pair {pair!r} has no 'spread' posture, which sets the gain of {col.column!r}; record "
+                f"{how_to_record('spread')}, with the measured spread angle as nominal label")
         nominal = nominal_angles(labels, col.sensor or col.column)[mask]
         nominal = nominal[np.isfinite(nominal)]
         if not len(nominal) or abs(np.median(nominal)) < 1.0:
@@ -263,7 +264,8 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         if abs(distance) < 3.0 * noise:
             raise CalibrationError(
                 f"{col.column!r} reads the same in 'spread' as at zero abduction (within {noise:.2g} counts), so "
-                f"no gain can be set; record 'spread' again, spreading the fingers of pair {pair!r} fully")
+                f"no gain can be set; record {how_to_record('spread')} again, spreading the fingers of pair "
+                f"{pair!r} fully")
         return float(np.median(nominal)) / distance
 
     def _transform_array(self, X):
@@ -310,10 +312,3 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         X = self._validate_X(X, reset=False)
         return {name: count_outside(self.domains_[k], X[:, left], X[:, right])
                 for k, (name, (left, right)) in enumerate(zip(self.sensors_, self.neighbour_columns_, strict=True))}
-
-
-_HOW_TO_RECORD = {
-    "zero_left": "lay the hand flat on a table edge and bend only the first finger of {pair} down and back, twice",
-    "zero_both": "keep the {pair} fingers together and clench and release a fist, twice",
-    "zero_right": "lay the hand flat on a table edge and bend only the second finger of {pair} down and back, twice",
-}

@@ -2,21 +2,43 @@
 
 from __future__ import annotations
 
+import warnings
 from numbers import Real
 
 import numpy as np
 from sklearn.base import _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
 
+from ..hand._layouts import CYBERGLOVE_DEFAULT_GAIN
 from ..protocol._labels import nominal_angles, select
-from ._base import BaseCalibrator, CalibrationError, reading_resolution
+from ..protocol._steps import how_to_move, how_to_record, motions_used_by, steps_that_move
+from ._base import BaseCalibrator, CalibrationError, CalibrationWarning, reading_resolution
 
 #: A two-point calibration is refused when its points lie closer than this many noise deviations.
 MIN_SEPARATION_IN_NOISE = 3.0
 #: From this many rows on, transform works column by column in place instead of gathering the owned columns.
 _COLUMNWISE_FROM_ROWS = 4096
-#: A sensor whose readings span fewer reading steps (counts, on a quantised glove) never moved.
+#: A sensor whose readings span fewer steps than this never moved. A step is the larger of the
+#: observed reading step and one count of an 8-bit glove in this glove's counts (16 on a 12-bit glove),
+#: so that the threshold means the same joint motion whatever the glove's resolution.
 MIN_SPAN_IN_STEPS = 5
+#: The smallest noise a posture's readings are taken to have, in 8-bit counts (quantisation alone gives 0.29).
+MIN_NOISE_IN_COUNTS = 0.5
+_ON_UNMOVED = StrOptions({"warn", "raise"})
+
+
+class _Unmoved(CalibrationError):
+    """The readings cannot set a sensor's line; ``on_unmoved`` decides between refusing and the fallback."""
+
+
+def _count_unit(layout):
+    """One 8-bit count in the glove's counts; 1 when the glove is not known."""
+    return max(1.0, round(layout.count_scale)) if layout is not None else 1.0
+
+
+def min_span(values, layout) -> float:
+    """The span below which a sensor's readings count as unmoved (see :data:`MIN_SPAN_IN_STEPS`)."""
+    return MIN_SPAN_IN_STEPS * max(reading_resolution(values), _count_unit(layout))
 
 
 class _LinearCalibrator(BaseCalibrator):
@@ -46,23 +68,59 @@ class _LinearCalibrator(BaseCalibrator):
         self.slope_ = np.array([slope for slope, _ in lines], dtype=np.float64)
         self.intercept_ = np.array([intercept for _, intercept in lines], dtype=np.float64)
 
+    def _fit_layout(self, n_features):
+        names = getattr(self, "feature_names_in_", None)
+        return self._resolve_layout(None if names is None else [str(n) for n in names], n_features)
+
+    def _line_or_fallback(self, col, values, labels, layout, find_points, unmoved):
+        """``find_points()``'s line, or, when the readings cannot set one and ``on_unmoved="warn"``, the fallback."""
+        try:
+            point = find_points()
+        except _Unmoved as problem:
+            if self.on_unmoved == "raise":
+                raise
+            if layout is not None and col.sensor is not None:
+                gain = layout.default_gain_of(col.sensor)
+            else:
+                gain = dict(CYBERGLOVE_DEFAULT_GAIN)["abduction" if self._owner == "abduction" else "flex"]
+            point = default_gain_point(col, values, labels, gain, str(problem))
+            unmoved.append(col)
+            return (point["slope"], point["intercept"]), point
+        if point["source"] == "regression":
+            return (point.pop("slope"), point.pop("intercept")), point
+        return _line_through(*point["readings"], *point["angles"]), point
+
+    def _warn_unmoved(self, unmoved):
+        """One warning per fit, naming every sensor that fell back and the protocol steps that would calibrate it."""
+        if not unmoved:
+            return
+        names = ", ".join(col.column for col in unmoved)
+        steps = dict.fromkeys(f"'{step.name}'" for col in unmoved if col.sensor
+                              for step in steps_that_move(col.sensor, type(self).__name__))
+        record = (f" To calibrate them, record the protocol step(s) {', '.join(steps)} "
+                  f"(glove_estimators.protocol.PROTOCOL says how), moving those joints fully." if steps else "")
+        warnings.warn(CalibrationWarning(
+            f"{type(self).__name__}: the readings of {len(unmoved)} sensor(s) cannot set a line: {names}. Each maps "
+            f"its median reading to the flat posture's angle with the layout's default gain (points_[sensor] gives "
+            f"the reason).{record} Pass on_unmoved='raise' to refuse such a fit."), stacklevel=4)
+
 
 class _TwoPointCalibrator(_LinearCalibrator):
-    """Two-point linear calibration (paper section 5.1, Fig. 3)."""
-
-    _postures: tuple[str, str]
+    """Two-point linear calibration (paper section 5.1, Fig. 3); its postures come from the protocol."""
 
     _parameter_constraints: dict = {
         **BaseCalibrator._parameter_constraints,
         "limits": [dict, None],
         "quantile": [Interval(Real, 0.0, 0.5, closed="left")],
+        "on_unmoved": [_ON_UNMOVED],
     }
 
-    def __init__(self, sensors=None, layout="auto", limits=None, quantile=0.01):
+    def __init__(self, sensors=None, layout="auto", limits=None, quantile=0.01, on_unmoved="warn"):
         self.sensors = sensors
         self.layout = layout
         self.limits = limits
         self.quantile = quantile
+        self.on_unmoved = on_unmoved
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y=None):
@@ -73,14 +131,22 @@ class _TwoPointCalibrator(_LinearCalibrator):
         X : array-like or DataFrame of shape (n_samples, n_features)
             Raw readings.
         y : DataFrame, optional
-            Labels (DESIGN.md section 3). When they hold the two postures,
-            their nominal angles and median readings are the two points;
-            a sensor whose nominal angles are unknown there, or equal, falls
-            back to the observed extremes. An array ``y`` is ignored.
+            Labels. Per sensor, the two points are the median readings and
+            nominal angles of the two protocol postures this calibrator reads
+            whose nominal angles for that sensor are the lowest and the
+            highest (``flat`` and ``fist`` for a finger); a sensor that no two
+            recorded postures tell apart falls back to the observed extremes.
+            An array ``y`` is ignored.
 
         Returns
         -------
         self
+
+        Warns
+        -----
+        CalibrationWarning
+            Once, naming every sensor whose readings could not set a line
+            (with ``on_unmoved="warn"``).
         """
         X = self._validate_X(X, reset=True)
         labels = self._validate_y(y, X.shape[0])
@@ -88,57 +154,85 @@ class _TwoPointCalibrator(_LinearCalibrator):
             raise ValueError(f"{type(self).__name__} needs more than 1 sample to find two points, got 1 sample")
         owned = self._owned_columns(X.shape[1])
         if labels is not None:
-            for posture in self._postures:
+            for posture in motions_used_by(type(self).__name__, needed_only=True):
                 if not select(labels, posture).any():
                     raise CalibrationError(
-                        f"y labels no '{posture}' posture, which {type(self).__name__} needs; record it, "
-                        f"or fit without y to map the observed extremes to the static hand constraints")
-        lines, self.points_ = [], {}
+                        f"y labels no '{posture}' posture, which {type(self).__name__} needs; record "
+                        f"{how_to_record(posture)}, or fit without y to map the observed extremes to the static "
+                        f"hand constraints")
+        layout = self._fit_layout(X.shape[1])
+        lines, self.points_, unmoved = [], {}, []
         for col in owned:
             values = X[:, col.position].astype(np.float64)
-            point = None if labels is None else self._labelled_points(col, values, labels)
-            if point is None:
-                point = extreme_points(col, values, self.quantile)
-            lines.append(_line_through(*point["readings"], *point["angles"]))
-            self.points_[col.column] = point
+
+            def find_points(col=col, values=values):
+                point = None if labels is None else self._labelled_points(col, values, labels, layout)
+                return point if point is not None else extreme_points(col, values, self.quantile, layout,
+                                                                      type(self).__name__)
+
+            line, self.points_[col.column] = self._line_or_fallback(col, values, labels, layout, find_points, unmoved)
+            lines.append(line)
         self._store_lines(owned, lines)
+        self._warn_unmoved(unmoved)
         return self
 
-    def _labelled_points(self, col, values, labels):
-        readings, angles, spreads = [], [], []
-        for posture in self._postures:
+    def _labelled_points(self, col, values, labels, layout):
+        """The (reading, angle) points of the postures with the lowest and highest nominal angle, or None."""
+        found = []
+        for posture in motions_used_by(type(self).__name__):
             mask = select(labels, posture)
             nominal = nominal_angles(labels, col.sensor or col.column)[mask]
-            nominal = nominal[np.isfinite(nominal)]
-            if not len(nominal):
-                return None
-            angle = np.median(nominal)
-            readings.append(float(np.median(values[mask])))
-            angles.append(float(angle))
-            spreads.append(float(np.std(values[mask])))
-        if abs(angles[1] - angles[0]) < 1.0:
-            return None  # the postures do not move this joint (e.g. the wrist): use the extremes
-        noise = max(max(spreads), 0.5)
+            known = np.isfinite(nominal)
+            if known.any():
+                rows = np.flatnonzero(mask)[known]
+                found.append((float(np.median(nominal[known])), posture, values[rows]))
+        if len(found) < 2:
+            return None
+        low = min(found, key=lambda point: point[0])  # the first such posture in protocol order on ties
+        high = max(found, key=lambda point: point[0])
+        if high[0] - low[0] < 1.0:
+            return None  # the postures do not move this joint: use the extremes
+        readings = [float(np.median(low[2])), float(np.median(high[2]))]
+        noise = max(float(np.std(low[2])), float(np.std(high[2])), MIN_NOISE_IN_COUNTS * _count_unit(layout))
         if abs(readings[1] - readings[0]) < MIN_SEPARATION_IN_NOISE * noise:
-            raise CalibrationError(
-                f"sensor {col.column!r}: its '{self._postures[0]}' and '{self._postures[1]}' readings "
-                f"({readings[0]:g} and {readings[1]:g}) lie closer than {MIN_SEPARATION_IN_NOISE:g}x its noise "
-                f"({noise:.2g} counts), so they cannot set its gain; record the '{self._postures[1]}' posture "
-                f"again, moving that joint fully")
-        return {"source": "labels", "postures": list(self._postures), "readings": readings, "angles": angles}
+            raise _Unmoved(
+                f"sensor {col.column!r}: its '{low[1]}' and '{high[1]}' readings ({readings[0]:g} and "
+                f"{readings[1]:g}) lie closer than {MIN_SEPARATION_IN_NOISE:g}x its noise ({noise:.2g} counts), so "
+                f"they cannot set its gain; record {how_to_record(high[1])} again, moving that joint fully")
+        return {"source": "labels", "postures": [low[1], high[1]], "readings": readings, "angles": [low[0], high[0]]}
 
-def extreme_points(col, values, quantile):
+
+def extreme_points(col, values, quantile, layout=None, calibrator="LinearFlexCalibrator"):
     """The two points of an unlabelled calibration: robust extremes mapped to the static constraints."""
     low, high = np.quantile(values, [quantile, 1.0 - quantile])
-    step = reading_resolution(values)
-    if high - low < MIN_SPAN_IN_STEPS * step or high == low:
-        raise CalibrationError(
+    least = min_span(values, layout)
+    if high - low < least or high == low:
+        raise _Unmoved(
             f"sensor {col.column!r} barely moved: its {quantile:g} and {1 - quantile:g} quantiles are {low:g} and "
-            f"{high:g}, less than {MIN_SPAN_IN_STEPS} reading steps ({step:.2g}) apart; record a session in "
-            f"which that joint moves through its whole range")
+            f"{high:g}, less than {least:g} counts ({MIN_SPAN_IN_STEPS} reading steps) apart; record "
+            f"{how_to_move(col.sensor, calibrator) if col.sensor else 'a session in which that joint moves'}")
     # Counts that fall as the joint bends map the high extreme to the low limit.
     readings = [float(low), float(high)] if col.direction > 0 else [float(high), float(low)]
     return {"source": "extremes", "quantile": float(quantile), "readings": readings, "angles": list(col.limits)}
+
+
+def default_gain_point(col, values, labels, gain, reason):
+    """The fallback line of a sensor its readings cannot calibrate.
+
+    The sensor's median reading maps to the flat posture's nominal angle
+    (0 where the labels do not give it), with ``gain`` counts per degree (the
+    layout's default gain for the sensor's kind) and the sign of the sensor's
+    direction.
+    """
+    angle = 0.0
+    if labels is not None:
+        flat = nominal_angles(labels, col.sensor or col.column)[select(labels, "flat")]
+        flat = flat[np.isfinite(flat)]
+        angle = float(np.median(flat)) if len(flat) else 0.0
+    reading = float(np.median(values))
+    slope = col.direction / gain
+    return {"source": "default_gain", "reason": reason, "readings": [reading], "angles": [angle],
+            "gain_counts_per_degree": float(gain), "slope": float(slope), "intercept": float(angle - slope * reading)}
 
 
 def _equal_motion_weights(labels):
@@ -157,11 +251,21 @@ class LinearFlexCalibrator(_TwoPointCalibrator):
     """Two-point linear calibration of the flex sensors (paper section 5.1, Fig. 3).
 
     Each owned sensor gets the line through two (reading, angle) points. With
-    labels, they are the median readings of the ``flat`` and ``fist``
-    postures and those postures' nominal angles. Without labels, or for a
-    sensor the postures do not move (the wrist), they are the robust extremes
-    of the readings mapped to the static hand constraints, the direction of
-    the sensor (from the layout) deciding which extreme is which.
+    labels, they are the median readings and nominal angles of two protocol
+    postures: ``flat`` and ``fist`` for the fingers, ``flat`` and the thumb
+    and wrist steps (``thumb_out``, ``thumb_across``, ``wrist_down``,
+    ``wrist_sideways``) for the thumb and wrist. Without labels, or for a
+    sensor no recorded posture moves (the wrist of a recording without the
+    wrist steps), they are the robust extremes of the readings mapped to the
+    static hand constraints, the direction of the sensor (from the layout)
+    deciding which extreme is which.
+
+    A sensor whose readings cannot set a line (it barely moved, or its two
+    postures read the same) falls back, with ``on_unmoved="warn"``, to the
+    line through its median reading and the flat posture's angle with the
+    layout's default gain (:attr:`GloveLayout.default_gain
+    <glove_estimators.hand.GloveLayout.default_gain>`); one
+    :class:`CalibrationWarning` per fit names every such sensor.
 
     It owns every sensor but the three finger abduction sensors: the flex,
     thumb (including ``thumb_abduction``), palm-arch and wrist sensors.
@@ -181,6 +285,11 @@ class LinearFlexCalibrator(_TwoPointCalibrator):
         The robust extremes are the ``quantile`` and ``1 - quantile``
         quantiles of each sensor's readings: a few spikes must not set the
         gain, and 1% of a session is a couple of seconds.
+    on_unmoved : {"warn", "raise"}, default="warn"
+        What a sensor whose readings cannot set a line gets: ``"warn"``
+        falls back to the layout's default gain through its median reading
+        and warns once per fit; ``"raise"`` refuses the fit with a
+        :class:`CalibrationError` saying which protocol step to record.
 
     Attributes
     ----------
@@ -193,7 +302,10 @@ class LinearFlexCalibrator(_TwoPointCalibrator):
     slope_, intercept_ : ndarray of float
         The lines, in degrees per count and degrees.
     points_ : dict
-        Per sensor, the two points and where they came from.
+        Per sensor, the two points and their ``source``: ``"labels"`` (with
+        the two ``postures``), ``"extremes"`` (with the ``quantile``) or
+        ``"default_gain"`` (the fallback, with its ``reason``, the median
+        reading and ``gain_counts_per_degree``).
     n_features_in_ : int
         Number of features seen during fit.
     feature_names_in_ : ndarray of str
@@ -213,12 +325,11 @@ class LinearFlexCalibrator(_TwoPointCalibrator):
     >>> fist = (y["motion"] == "fist").to_numpy()
     >>> round(float(angles["index_mpj"][fist].median()))
     90
-    >>> calib.points_["wrist_pitch"]["source"]
-    'extremes'
+    >>> calib.points_["wrist_pitch"]["source"], calib.points_["wrist_pitch"]["postures"]
+    ('labels', ['flat', 'wrist_down'])
     """
 
     _owner = "flex"
-    _postures = ("flat", "fist")
 
 
 class LinearAbductionCalibrator(_TwoPointCalibrator):
@@ -240,6 +351,8 @@ class LinearAbductionCalibrator(_TwoPointCalibrator):
         Per-user static constraints ``{sensor: (low, high)}`` in degrees.
     quantile : float, default=0.01
         Quantile of the robust extremes.
+    on_unmoved : {"warn", "raise"}, default="warn"
+        As in :class:`LinearFlexCalibrator`.
 
     Attributes
     ----------
@@ -264,7 +377,6 @@ class LinearAbductionCalibrator(_TwoPointCalibrator):
     """
 
     _owner = "abduction"
-    _postures = ("flat", "spread")
 
 
 class RegressionCalibrator(_LinearCalibrator):
@@ -289,7 +401,7 @@ class RegressionCalibrator(_LinearCalibrator):
         Static constraints ``{sensor: (low, high)}`` for the fallback below.
     quantile : float, default=0.01
         A sensor whose labelled samples all share one nominal angle (no
-        posture of the protocol moves it, like the wrist) cannot be
+        posture of the recording moves it) cannot be
         regressed; it falls back to the two-point line from its robust
         extremes (these quantiles) to its static constraints, and
         ``points_`` says so.
@@ -300,6 +412,11 @@ class RegressionCalibrator(_LinearCalibrator):
         same total weight, closer to the handful of posture points of the
         paper's Fig. 8: long trajectories then no longer outvote a short
         posture such as ``spread``.
+    on_unmoved : {"warn", "raise"}, default="warn"
+        As in :class:`LinearFlexCalibrator`: a sensor whose labelled readings
+        have no spread, or that barely moved at all, falls back to the
+        layout's default gain through its median reading (``"warn"``) or
+        refuses the fit (``"raise"``).
 
     Attributes
     ----------
@@ -335,14 +452,17 @@ class RegressionCalibrator(_LinearCalibrator):
         "limits": [dict, None],
         "quantile": [Interval(Real, 0.0, 0.5, closed="left")],
         "weighting": [StrOptions({"sample", "motion"})],
+        "on_unmoved": [_ON_UNMOVED],
     }
 
-    def __init__(self, sensors=None, layout="auto", limits=None, quantile=0.01, weighting="sample"):
+    def __init__(self, sensors=None, layout="auto", limits=None, quantile=0.01, weighting="sample",
+                 on_unmoved="warn"):
         self.sensors = sensors
         self.layout = layout
         self.limits = limits
         self.quantile = quantile
         self.weighting = weighting
+        self.on_unmoved = on_unmoved
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y):
@@ -362,29 +482,37 @@ class RegressionCalibrator(_LinearCalibrator):
         X = self._validate_X(X, reset=True)
         labels = self._validate_y(y, X.shape[0])
         owned = self._owned_columns(X.shape[1])
-        lines, self.n_points_, self.points_ = [], {}, {}
+        layout = self._fit_layout(X.shape[1])
+        lines, self.n_points_, self.points_, unmoved = [], {}, {}, []
         motion_weights = _equal_motion_weights(labels) if self.weighting == "motion" else None
         for col in owned:
             values = X[:, col.position].astype(np.float64)
             angles = nominal_angles(labels, col.sensor or col.column)
             known = np.isfinite(angles)
             self.n_points_[col.column] = int(known.sum())
-            if not known.any() or np.ptp(angles[known]) < 1.0:
-                # No labelled posture moves this joint (the wrist, say): fall back to the extremes.
-                point = extreme_points(col, values, self.quantile)
-                lines.append(_line_through(*point["readings"], *point["angles"]))
-                self.points_[col.column] = point
-                continue
-            readings = values[known]
-            if np.ptp(readings) < MIN_SPAN_IN_STEPS * reading_resolution(readings) or np.ptp(readings) == 0:
-                raise CalibrationError(
-                    f"sensor {col.column!r}: its labelled samples span {np.ptp(angles[known]):g} degrees but its "
-                    f"readings barely change ({np.ptp(readings):g} counts), so the sensor did not follow the joint; "
-                    f"check that it is plugged in and record the labelled postures again")
-            # polyfit weighs residuals, so the square root of a sample's weight.
-            weights = np.sqrt(motion_weights[known]) if motion_weights is not None else None
-            intercept, slope = np.polynomial.polynomial.polyfit(readings, angles[known], 1, w=weights)
-            lines.append((float(slope), float(intercept)))
-            self.points_[col.column] = {"source": "regression", "n_points": int(known.sum())}
+
+            def find_points(col=col, values=values, angles=angles, known=known):
+                if not known.any() or np.ptp(angles[known]) < 1.0:
+                    # No labelled posture moves this joint: fall back to the extremes.
+                    return extreme_points(col, values, self.quantile, layout, type(self).__name__)
+                readings = values[known]
+                # Robust quantiles: with many samples the noise alone spans several counts from min to max.
+                low, high = np.quantile(readings, [self.quantile, 1.0 - self.quantile])
+                if high - low < min_span(readings, layout) or np.ptp(readings) == 0:
+                    raise _Unmoved(
+                        f"sensor {col.column!r}: its labelled samples span {np.ptp(angles[known]):g} degrees but its "
+                        f"readings barely change ({high - low:g} counts between their {self.quantile:g} and "
+                        f"{1 - self.quantile:g} quantiles), so the sensor did not follow the "
+                        f"joint; check that it is plugged in and record "
+                        f"{how_to_move(col.sensor or col.column, type(self).__name__)} again")
+                # polyfit weighs residuals, so the square root of a sample's weight.
+                weights = np.sqrt(motion_weights[known]) if motion_weights is not None else None
+                intercept, slope = np.polynomial.polynomial.polyfit(readings, angles[known], 1, w=weights)
+                return {"source": "regression", "n_points": int(known.sum()), "slope": float(slope),
+                        "intercept": float(intercept)}
+
+            line, self.points_[col.column] = self._line_or_fallback(col, values, labels, layout, find_points, unmoved)
+            lines.append(line)
         self._store_lines(owned, lines)
+        self._warn_unmoved(unmoved)
         return self

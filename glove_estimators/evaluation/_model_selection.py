@@ -9,11 +9,13 @@ from sklearn.base import clone
 from sklearn.model_selection import BaseCrossValidator
 
 from ..hand._layouts import PAIRS
-from ..protocol._labels import PAIR_MOTIONS, WEDGE_MOTIONS, ZERO_MOTIONS, check_labels, select
+from ..protocol._labels import PAIR_MOTIONS, WEDGE_MOTIONS, check_labels, select
+from ..protocol._steps import needed_motions
 from ._scoring import calibrated_frame, error_statistics, signed_abduction_error
 
-#: What the library's calibrators need in every training fold.
-CALIBRATION_MOTIONS = ("flat", "fist", "spread") + ZERO_MOTIONS
+#: What the library's calibrators need in every training fold: the protocol's steps some calibrator
+#: cannot fit without (the thumb and wrist steps are optional).
+CALIBRATION_MOTIONS = needed_motions()
 
 
 class FoldError(ValueError):

@@ -20,6 +20,16 @@ FINGERS = ("index", "middle", "ring", "pinky")
 #: Finger pairs in the label contract, each named nearer-the-thumb finger first.
 PAIRS = ("index_middle", "middle_ring", "ring_pinky")
 
+#: Typical counts per degree of an 8-bit CyberGlove sensor, by kind: a sensor's
+#: workspace over its joint's travel. The paper's Table 1 MPJ workspaces, 118 to 135
+#: counts over 90 degrees, give 1.4 for the bend sensors; the thumb and palm-arch
+#: sensors are the same bend sensors over joints of similar travel. The wrist
+#: sensors span a like workspace over about 150 degrees of pitch: 0.9. An abduction
+#: sensor's spread alone, without the stretch by flexion that Table 3 adds, moves it
+#: by about 100 counts over a 25 to 30 degree spread: 3.5. A calibrator uses them only
+#: for a sensor the recording did not move (the fallback of the linear calibrators).
+CYBERGLOVE_DEFAULT_GAIN = (("flex", 1.4), ("thumb", 1.4), ("palm", 1.4), ("wrist", 0.9), ("abduction", 3.5))
+
 
 @dataclass(frozen=True)
 class Sensor:
@@ -69,6 +79,10 @@ class GloveLayout:
     handedness : {"right", "left"}
         Which hand the glove is for. Sensor names and neighbour order do not
         change with the hand; the kinematic model mirrors instead.
+    default_gain : tuple of (kind, counts per degree) pairs, optional
+        Typical gain of each sensor kind, used only for a sensor a recording
+        did not move. By default :data:`CYBERGLOVE_DEFAULT_GAIN`, times 16 for
+        a 12-bit count range.
 
     Examples
     --------
@@ -87,12 +101,30 @@ class GloveLayout:
     sensors: tuple[Sensor, ...]
     count_range: tuple[int, int] = (1, 254)
     handedness: Handedness = "right"
+    default_gain: tuple[tuple[str, float], ...] = ()
     _index: dict[str, int] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         object.__setattr__(self, "_index", {s.name: i for i, s in enumerate(self.sensors)})
         if len(self._index) != len(self.sensors):
             raise ValueError(f"layout {self.name!r} has duplicate sensor names")
+        if not self.default_gain:
+            scale = max(1, round(self.count_scale))  # 1 on an 8-bit glove, 16 on a 12-bit one
+            gains = tuple((kind, gain * scale) for kind, gain in CYBERGLOVE_DEFAULT_GAIN)
+            object.__setattr__(self, "default_gain", gains)
+
+    @property
+    def count_scale(self) -> float:
+        """Counts of this glove per count of an 8-bit glove (1 for 1..254, 16 for 0..4095)."""
+        return (self.count_range[1] + 1) / 256.0
+
+    def default_gain_of(self, name: str) -> float:
+        """The typical counts per degree of sensor ``name`` (see ``default_gain``)."""
+        kind = self[name].kind
+        gains = dict(self.default_gain)
+        if kind not in gains:
+            raise KeyError(f"layout {self.name!r} states no default gain for {kind!r} sensors such as {name!r}")
+        return float(gains[kind])
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -199,7 +231,9 @@ def _dg5_16_sensors() -> tuple[Sensor, ...]:
 CYBERGLOVE_18 = GloveLayout("cyberglove_18", "CyberGlove I/II, 18 sensors", _cyberglove_sensors(False))
 #: The 22-sensor CyberGlove, in the column order of DESIGN.md section 3.
 CYBERGLOVE_22 = GloveLayout("cyberglove_22", "CyberGlove I/II, 22 sensors", _cyberglove_sensors(True))
-#: The 5DT Data Glove 16, in its channel order; 12-bit counts.
+#: The 5DT Data Glove 16, in its channel order; 12-bit counts. No workspace of its
+#: fibre sensors is published: its default gains take them to use the same share
+#: of their range per degree as the CyberGlove's, 16 times the 8-bit figures.
 DG5_16 = GloveLayout("5dt_16", "5DT Data Glove 16", _dg5_16_sensors(), count_range=(0, 4095))
 
 #: Each finger pair's abduction sensor, and the pair's two fingers (nearer the thumb first).

@@ -298,6 +298,25 @@ def how_to_record(motion: str, pair: str = "", finger: str = "", wedge_deg: floa
     return f"the protocol step '{step.name}' ({step.instruction(wedge_deg)})"
 
 
+def steps_that_move(joint: str, calibrator: str) -> list[ProtocolStep]:
+    """The steps ``calibrator`` reads that move ``joint`` to a nominal angle."""
+    return [s for s in PROTOCOL if calibrator in s.used_by and joint in s.moves and joint in s.nominal]
+
+
+def how_to_move(joint: str, calibrator: str) -> str:
+    """How a message tells the user to record the steps that give ``joint`` its labelled points for ``calibrator``.
+
+    Examples
+    --------
+    >>> how_to_move("wrist_pitch", "LinearFlexCalibrator")[:38]
+    "the protocol step 'wrist_down' (Rest y"
+    """
+    steps = steps_that_move(joint, calibrator)
+    if not steps:
+        return "a session in which that joint moves through its whole range"
+    return " and ".join(how_to_record(s.motion, s.pair, s.finger) for s in steps)
+
+
 def motions_used_by(calibrator: str, needed_only: bool = False) -> tuple[str, ...]:
     """The motions a calibrator reads (or, with ``needed_only``, cannot fit without), in protocol order.
 

@@ -187,7 +187,7 @@ class GloveSimulator:
     @property
     def count_scale(self) -> float:
         """Counts of this glove per 8-bit count."""
-        return (self.layout.count_range[1] + 1) / 256.0
+        return self.layout.count_scale
 
     def noise_free_counts(self, angles: dict[str, np.ndarray]) -> pd.DataFrame:
         """Sensor readings without noise, quantisation or clipping, for true angles in degrees."""

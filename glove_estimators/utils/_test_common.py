@@ -32,12 +32,8 @@ _CHECKS_THAT_FIT = (
     "check_transformer_get_feature_names_out", "check_transformer_get_feature_names_out_pandas",
     "check_dataframe_column_names_consistency",
 )
-_TINY_INTEGER_RANGE = ("sklearn's integer data spans 3 values (0..2): a sensor that never moved, which the "
-                       "calibrator refuses; integer counts are covered by tests/calibrators/test_contract.py")
 
 EXPECTED_FAILED_CHECKS = {
-    "LinearFlexCalibrator": {"check_estimators_dtypes": _TINY_INTEGER_RANGE},
-    "LinearAbductionCalibrator": {"check_estimators_dtypes": _TINY_INTEGER_RANGE},
     "RegressionCalibrator": dict.fromkeys(_CHECKS_THAT_FIT, _NEEDS_LABELS),
     "IsosurfaceAbductionCalibrator": dict.fromkeys(_CHECKS_THAT_FIT, _NEEDS_LABELS),
 }

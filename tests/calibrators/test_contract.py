@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import pickle
+import warnings
 
 import numpy as np
 import pandas as pd
@@ -25,7 +26,9 @@ from sklearn.utils.validation import check_is_fitted
 from glove_estimators import (
     CalibrationError, LabelError, LinearFlexCalibrator, get_layout,
 )
+from glove_estimators.calibrators import CalibrationWarning
 from glove_estimators.hand import DEFAULT_LIMITS
+from glove_estimators.protocol import protocol_step
 
 #: DESIGN.md section 3, "Sensor names": the three finger abduction sensors.
 ABDUCTION = ("middle_index_abduction", "ring_middle_abduction", "pinky_ring_abduction")
@@ -276,15 +279,22 @@ def test_clone_of_a_fitted_calibrator_is_unfitted_with_equal_params(name, fitted
 @pytest.mark.parametrize("name", ["LinearFlexCalibrator", "LinearAbductionCalibrator", "RegressionCalibrator"])
 def test_set_params_quantile_moves_the_extremes(name, session22, make_calibrator):
     # Without labels the two-point calibrators take every sensor from its extremes; the regression
-    # falls back to them for the joints no labelled posture moves.
-    y = session22.y_train if name == "RegressionCalibrator" else None
+    # falls back to them for the joints no labelled posture moves (here thumb_rotation, without the thumb steps).
+    X, y = session22.X_train, session22.y_train
+    if name == "RegressionCalibrator":
+        keep = ~y["motion"].isin(("thumb_out", "thumb_across", "wrist_down", "wrist_sideways")).to_numpy()
+        X, y = X[keep], y[keep]
+    else:
+        y = None
     estimator = make_calibrator(name).set_params(quantile=0.05)
     assert estimator.get_params()["quantile"] == 0.05
-    estimator.fit(session22.X_train, y)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", CalibrationWarning)  # the wrist moves in under 5% of the session
+        estimator.fit(X, y)
     extremes = [s for s, p in estimator.points_.items() if p["source"] == "extremes"]
     assert extremes
     for sensor in extremes:
-        expected = np.quantile(session22.X_train[sensor], [0.05, 0.95])
+        expected = np.quantile(X[sensor], [0.05, 0.95])
         assert sorted(estimator.points_[sensor]["readings"]) == pytest.approx(expected, rel=1e-12)
 
 
@@ -496,7 +506,10 @@ def test_missing_zero_right_trajectory_names_the_pair(session22, make_calibrator
     X, y = without(session22, ((y["motion"] == "zero_right") & (y["pair"] == "middle_ring")).to_numpy())
     with pytest.raises(CalibrationError) as error:
         make_calibrator("IsosurfaceAbductionCalibrator").fit(X, y)
-    assert_message(error, "'middle_ring'", "'zero_right'", "record it")
+    # The message tells the user what to do in the words of the protocol definition.
+    step = protocol_step("zero_right", pair="middle_ring")
+    assert_message(error, "'middle_ring'", "'zero_right'", "record the protocol step 'zero_right middle_ring'",
+                   step.instruction())
 
 
 @pytest.mark.parametrize("name", ["IsosurfaceAbductionCalibrator", "LinearAbductionCalibrator"])
@@ -504,7 +517,7 @@ def test_missing_spread_posture_is_refused(name, session22, make_calibrator):
     X, y = without(session22, (session22.y_train["motion"] == "spread").to_numpy())
     with pytest.raises(CalibrationError) as error:
         make_calibrator(name).fit(X, y)
-    assert_message(error, "'spread'", "record it")
+    assert_message(error, "'spread'", f"record the protocol step 'spread' ({protocol_step('spread').instruction()})")
 
 
 def test_a_finger_that_never_moved_is_named(session22, make_calibrator):
@@ -513,16 +526,17 @@ def test_a_finger_that_never_moved_is_named(session22, make_calibrator):
     X.loc[rows, "index_mpj"] = X.loc[rows, "index_mpj"].min()
     with pytest.raises(CalibrationError) as error:
         make_calibrator("IsosurfaceAbductionCalibrator").fit(X, y)
-    assert_message(error, "index finger", "'zero_left'", "record 'zero_left' again")
+    assert_message(error, "index finger", "'zero_left'", "record the protocol step 'zero_left index_middle'",
+                   "again")
 
 
-def test_flat_and_fist_readings_that_coincide_are_refused(session22):
+def test_flat_and_fist_readings_that_coincide_are_refused_with_on_unmoved_raise(session22):
     X, y = session22.X_train.copy(), session22.y_train
     flat, fist = (y["motion"] == "flat").to_numpy(), (y["motion"] == "fist").to_numpy()
     X.loc[fist, "index_pij"] = X.loc[flat, "index_pij"].median()
     with pytest.raises(CalibrationError) as error:
-        LinearFlexCalibrator().fit(X, y)
-    assert_message(error, "'index_pij'", "'flat'", "'fist'", "record the 'fist' posture again")
+        LinearFlexCalibrator(on_unmoved="raise").fit(X, y)
+    assert_message(error, "'index_pij'", "'flat'", "'fist'", "record the protocol step 'fist'", "again")
 
 
 @pytest.mark.parametrize("name", ["RegressionCalibrator", "IsosurfaceAbductionCalibrator"])
@@ -703,12 +717,19 @@ def test_labelled_postures_map_exactly_to_their_nominal_angles(name, sensor, pos
     assert np.sign(slope) == expected_direction
 
 
-@pytest.mark.parametrize("labelled", [True, False], ids=["with_y", "without_y"])
-@pytest.mark.parametrize("sensor", ["thumb_rotation", "wrist_pitch"])
+@pytest.mark.parametrize("sensor, labelled", [("thumb_rotation", True), ("thumb_rotation", False),
+                                               ("wrist_pitch", False)],
+                         ids=["thumb_rotation-with_y", "thumb_rotation-without_y", "wrist_pitch-without_y"])
 def test_extremes_map_to_the_static_limits_by_direction(sensor, labelled, session22):
-    # The protocol's postures give thumb_rotation no nominal fist angle and never move the wrist.
-    X = session22.X_train
-    estimator = LinearFlexCalibrator().fit(X, session22.y_train if labelled else None)
+    # Without the thumb steps (as in every recording made before them) no labelled posture gives
+    # thumb_rotation a nominal angle but flat, while the fist, the contacts and free movement move it.
+    X, y = session22.X_train, session22.y_train
+    if labelled:
+        keep = ~y["motion"].isin(("thumb_out", "thumb_across", "wrist_down", "wrist_sideways")).to_numpy()
+        X, y = X[keep], y[keep]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", CalibrationWarning)  # the wrist, which nothing moves then
+        estimator = LinearFlexCalibrator().fit(X, y if labelled else None)
     assert estimator.points_[sensor]["source"] == "extremes"
     low, high = np.quantile(X[sensor], [estimator.quantile, 1 - estimator.quantile])
     rows = pd.concat([X.iloc[:1]] * 2)

@@ -48,7 +48,16 @@ def test_motion_weighting_lets_the_spread_posture_count(session):
 
 
 def test_a_sensor_no_labelled_posture_moves_falls_back_to_its_extremes(session):
+    # Without the thumb steps, no labelled posture moves thumb_rotation, though the fist and the contacts do.
+    X, y = session
+    keep = ~y["motion"].isin(("thumb_out", "thumb_across")).to_numpy()
+    calib = RegressionCalibrator().fit(X[keep], y[keep])
+    assert calib.points_["thumb_rotation"]["source"] == "extremes"
+    assert calib.points_["index_mpj"]["source"] == "regression"
+
+
+def test_the_thumb_and_wrist_steps_give_their_joints_a_regression_line(session):
     X, y = session
     calib = RegressionCalibrator().fit(X, y)
-    assert calib.points_["wrist_pitch"]["source"] == "extremes"
-    assert calib.points_["index_mpj"]["source"] == "regression"
+    for sensor in ("thumb_rotation", "thumb_abduction", "wrist_pitch", "wrist_yaw"):
+        assert calib.points_[sensor]["source"] == "regression", sensor

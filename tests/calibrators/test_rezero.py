@@ -40,9 +40,15 @@ def test_rezero_recovers_the_offsets_and_the_accuracy(session, method):
     fixed, drift = rezero(pipe, flat)
     _, drift_before = rezero(pipe, X_test[(y_test["motion"] == "flat").to_numpy()])
 
+    unshifted, _ = rezero(pipe, X_test[(y_test["motion"] == "flat").to_numpy()])
+
     repaired = abduction_errors(fixed.transform(X_moved), y_test, ZERO_MOTIONS)["rmse"].mean()
     assert broken > baseline + 1.0, "the shift must hurt, or the test proves nothing"
-    assert repaired < baseline + 0.5
+    # The shift is undone: the same accuracy as re-zeroing the glove that did not move.
+    assert repaired == pytest.approx(
+        abduction_errors(unshifted.transform(X_test), y_test, ZERO_MOTIONS)["rmse"].mean(), abs=0.05)
+    # A line through every sample does not read the flat posture as 0, so re-zeroing it costs a little.
+    assert repaired < baseline + (1.0 if method == "regression" else 0.5)
     first_step_sensors = [s for s in drift.index if drift.loc[s, "step"] == type(pipe.steps[0][1]).__name__]
     # The first step sees raw counts, so the shift adds the applied offset to the drift it reports
     # (which, unshifted, is how this repetition's flat differs from the training one).
