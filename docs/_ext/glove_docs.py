@@ -7,7 +7,9 @@
 - re-exported constants keep the ``#:`` comment of the module defining them;
 - the few labels of sklearn's own docs that the docstrings our estimators
   inherit from sklearn point to are turned into plain text, by name;
-- a warning when a public subpackage is missing from the API page.
+- a warning when a public subpackage is missing from the API page;
+- ``protocol-table``: the user guide's table of the calibration protocol,
+  generated from :data:`glove_estimators.protocol.PROTOCOL`.
 """
 
 from __future__ import annotations
@@ -180,8 +182,27 @@ class CliHelp(Directive):
         return nodes_out
 
 
+class ProtocolTable(Directive):
+    """``.. protocol-table::`` renders :func:`glove_estimators.protocol.describe_protocol` as a list-table."""
+
+    def run(self):
+        from docutils.statemachine import StringList
+
+        from glove_estimators.protocol import describe_protocol
+
+        header = ("``motion``", "what the user is told", "which joints move", "nominal angles (degrees)",
+                  "what it is for")
+        lines = [".. list-table::", "   :header-rows: 1", "   :widths: 14 30 20 16 20", ""]
+        for row in (header, *describe_protocol()):
+            lines += [f"   * - {row[0]}"] + [f"     - {cell}" for cell in row[1:]]
+        container = nodes.container()
+        self.state.nested_parse(StringList(lines, source="protocol-table"), self.content_offset, container)
+        return container.children
+
+
 def setup(app):
     app.add_directive("cli-help", CliHelp)
+    app.add_directive("protocol-table", ProtocolTable)
     app.add_directive("include-if-exists", IncludeIfExists)
     app.connect("autodoc-process-docstring", _document_constants)
     app.connect("autodoc-process-docstring", _unlink_sklearn_labels)

@@ -11,14 +11,14 @@ from ._labels import (
     check_labels, has_labels, nominal_angles, select,
 )
 from ._steps import (
-    JOINTS, PROTOCOL, SPREAD, WEDGE, MotionStep, ProtocolStep, ProtocolTiming, how_to_move, how_to_record,
-    motion_steps, motions_used_by, n_frames, needed_motions, protocol_step, steps_that_move,
+    JOINTS, PROTOCOL, SPREAD, WEDGE, MotionStep, ProtocolStep, ProtocolTiming, describe_protocol, how_to_move,
+    how_to_record, motion_steps, motions_used_by, n_frames, needed_motions, protocol_step, steps_that_move,
 )
 
 __all__ = [
     "FINGER_MOTIONS", "LABEL_COLUMNS", "MOTIONS", "PAIR_MOTIONS", "TRUE_PREFIX", "WEDGE_MOTIONS", "ZERO_MOTIONS",
     "LabelError", "check_labels", "has_labels", "nominal_angles", "select",
-    "JOINTS", "PROTOCOL", "SPREAD", "WEDGE", "MotionStep", "ProtocolStep", "ProtocolTiming", "how_to_move",
-    "how_to_record", "motion_steps", "motions_used_by", "n_frames", "needed_motions", "protocol_step",
+    "JOINTS", "PROTOCOL", "SPREAD", "WEDGE", "MotionStep", "ProtocolStep", "ProtocolTiming", "describe_protocol",
+    "how_to_move", "how_to_record", "motion_steps", "motions_used_by", "n_frames", "needed_motions", "protocol_step",
     "steps_that_move",
 ]

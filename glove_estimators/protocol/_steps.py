@@ -424,3 +424,69 @@ class MotionStep:
                   "finger": [self.finger] * n_rows, "repetition": np.full(n_rows, int(self.repetition))}
         labels.update({name: np.full(n_rows, float(self.angles.get(name, np.nan))) for name in sensors})
         return pd.DataFrame(labels, index=index)
+
+
+_JOINT_GROUPS = (
+    (_ALL_FLEX, "every finger flexion"),
+    (tuple(f"{f}_mpj" for f in FINGERS), "the four MPJ flexions"),
+    (_ABDUCTIONS, "the three finger abductions"),
+    (_THUMB, "the thumb"),
+)
+
+
+def _joints_text(joints) -> str:
+    """Joint names, whole groups said in words (``every finger flexion``), in protocol order."""
+    rest, words = list(dict.fromkeys(joints)), []
+    for group, text in _JOINT_GROUPS:
+        if set(group) <= set(rest):
+            words.append(text)
+            rest = [j for j in rest if j not in group]
+    return ", ".join(words + [f"``{j}``" for j in rest]) or "none"
+
+
+def _nominal_text(step: ProtocolStep) -> str:
+    by_value = {}
+    for joint, value in step.nominal.items():
+        by_value.setdefault(value, []).append(joint)
+    words = {WEDGE: "the wedge angle", SPREAD: "the measured spread"}
+    parts = [f"{_joints_text(joints)}: {words[value] if value in words else f'{value:g}'}"
+             for value, joints in by_value.items()]
+    return "; ".join(parts) or "none"
+
+
+def describe_protocol(timing: ProtocolTiming = ProtocolTiming()) -> list[tuple[str, str, str, str, str]]:
+    """One row per motion of :data:`PROTOCOL` for the documentation, as reStructuredText strings.
+
+    Each row is ``(motion, what the user is told, which joints move and which
+    stay still, nominal angles, what it is for)``; a pair or finger motion is
+    shown for its first pair or finger.
+
+    Examples
+    --------
+    >>> rows = describe_protocol()
+    >>> rows[0][0], rows[3][3]
+    ('``flat``', '``thumb_abduction``: 70')
+    """
+    rows = []
+    for motion in dict.fromkeys(s.motion for s in PROTOCOL):
+        variants = [s for s in PROTOCOL if s.motion == motion]
+        step = variants[0]
+        name = f"``{motion}``"
+        told = step.instruction()
+        if step.pair or step.finger:
+            name += " (each pair)" if step.pair else " (each finger)"
+            told = f"For {f'the pair ``{step.pair}``' if step.pair else f'the {step.finger} finger'}: " \
+                   f"{told[0].lower()}{told[1:]}."
+        else:
+            told += "."
+        joints = f"Moves: {_joints_text(step.moves)}."
+        if step.still:
+            joints += f" Held still: {_joints_text(step.still)}."
+        uses = f"{step.purpose} {step.seconds(timing):g} s."
+        if step.needed_by:
+            uses += f" Needed by {', '.join(step.needed_by)}."
+        optional = [c for c in step.used_by if c not in step.needed_by]
+        if optional:
+            uses += f" Read, when recorded, by {', '.join(optional)}."
+        rows.append((name, told, joints, _nominal_text(step), uses))
+    return rows

@@ -12,11 +12,14 @@ from glove_estimators.hand import PAIRS
 from glove_estimators.recordings import WEDGE_MOTIONS, ZERO_MOTIONS
 
 SEEDS = range(5)
+#: The simulator physics these figures were measured on; a new physics gets its own measurement.
+PHYSICS = "v2"
 
 
 @pytest.fixture(scope="module", params=SEEDS, ids=lambda s: f"seed{s}")
 def errors_by_method(request):
-    X, y = simulate_session(seed=request.param, n_repetitions=3)
+    X, y = simulate_session(seed=request.param, n_repetitions=3, physics=PHYSICS)
+    assert X.attrs["simulator"]["physics"] == PHYSICS
     train = ((y["repetition"] <= 1) & ~y["motion"].isin(WEDGE_MOTIONS)).to_numpy()
     test = (y["repetition"] == 2).to_numpy()
     tables = {}

@@ -12,7 +12,7 @@ from glove_estimators.recordings import WEDGE_MOTIONS, ZERO_MOTIONS
 
 @pytest.fixture(scope="module")
 def session():
-    X, y = simulate_session(seed=2, n_repetitions=2)
+    X, y = simulate_session(seed=2, n_repetitions=2, physics="v2")  # the physics the thresholds were measured on
     train = ((y["repetition"] == 0) & ~y["motion"].isin(WEDGE_MOTIONS)).to_numpy()
     test = (y["repetition"] == 1).to_numpy()
     return X[train], y[train], X[test], y[test]

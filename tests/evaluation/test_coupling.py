@@ -13,6 +13,9 @@ from glove_estimators.evaluation import (
 from glove_estimators.recordings import LabelError
 from glove_estimators.simulation import GloveSimulator
 
+#: The simulator physics the paper-range checks below were measured on.
+PHYSICS = "v2"
+
 MPJ = ["index_mpj", "middle_mpj", "ring_mpj", "pinky_mpj"]
 ABDUCTION = ["middle_index_abduction", "ring_middle_abduction", "pinky_ring_abduction"]
 PAIR_OF = dict(zip(ABDUCTION, ["index_middle", "middle_ring", "ring_pinky"], strict=True))
@@ -192,7 +195,7 @@ def simulated_tables():
     """The three tables on the simulator, per seed (22 sensors, 5 repetitions)."""
     out = {}
     for seed in SEEDS:
-        X, y = GloveSimulator("cyberglove_22", seed=seed).record_session(include=COUPLING_MOTIONS)
+        X, y = GloveSimulator("cyberglove_22", seed=seed, physics=PHYSICS).record_session(include=COUPLING_MOTIONS)
         out[seed] = {e: coupling_table(X, y, e) for e in ("abduction", "free_fingers", "neighbour_flex")}
     return out
 
