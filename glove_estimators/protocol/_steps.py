@@ -157,6 +157,14 @@ _REGRESSION = "RegressionCalibrator"
 _ISOSURFACE = "IsosurfaceAbductionCalibrator"
 
 
+def _reach(motion, joint, say):
+    """A held posture that takes one thumb or wrist joint to the end of its travel: the far point of its line."""
+    return ProtocolStep(motion, say=f"{say}; hold it",
+                        purpose=f"The far end of the two-point line of ``{joint}``.",
+                        nominal={joint: DEFAULT_LIMITS[joint].high}, moves=(joint,),
+                        used_by=(_TWO_POINT_FLEX, _REGRESSION))
+
+
 def _postures():
     fist = {j: DEFAULT_LIMITS[j].high for j in _ALL_FLEX + ("thumb_mpj", "thumb_ij", "palm_arch")}
     fist.update({a: 0.0 for a in _ABDUCTIONS})
@@ -178,26 +186,14 @@ def _postures():
                      nominal={**{a: SPREAD for a in _ABDUCTIONS}, **straight}, moves=_ABDUCTIONS,
                      needed_by=(_TWO_POINT_ABDUCTION, _ISOSURFACE),
                      used_by=(_TWO_POINT_ABDUCTION, _ISOSURFACE, _REGRESSION)),
-        ProtocolStep("thumb_out", say="With your hand flat on the table, move your thumb away from your index "
-                                      "finger along the table as far as it goes, keeping it straight; hold it",
-                     purpose="The far end of the thumb abduction sensor's two-point line.",
-                     nominal={"thumb_abduction": DEFAULT_LIMITS["thumb_abduction"].high},
-                     moves=("thumb_abduction",), used_by=(_TWO_POINT_FLEX, _REGRESSION)),
-        ProtocolStep("thumb_across", say="With your hand flat on the table, swing your thumb across the palm "
-                                         "towards the base of your little finger as far as it goes; hold it",
-                     purpose="The far end of the thumb rotation sensor's two-point line.",
-                     nominal={"thumb_rotation": DEFAULT_LIMITS["thumb_rotation"].high},
-                     moves=("thumb_rotation",), used_by=(_TWO_POINT_FLEX, _REGRESSION)),
-        ProtocolStep("wrist_down", say="Rest your forearm on the table with the hand past its edge, palm down, and "
-                                       "bend the hand down at the wrist as far as it goes; hold it",
-                     purpose="The far end of the wrist pitch sensor's two-point line.",
-                     nominal={"wrist_pitch": DEFAULT_LIMITS["wrist_pitch"].high},
-                     moves=("wrist_pitch",), used_by=(_TWO_POINT_FLEX, _REGRESSION)),
-        ProtocolStep("wrist_sideways", say="Rest your forearm and hand flat on the table and swing the hand "
-                                           "sideways at the wrist, towards the thumb, as far as it goes; hold it",
-                     purpose="The far end of the wrist yaw sensor's two-point line.",
-                     nominal={"wrist_yaw": DEFAULT_LIMITS["wrist_yaw"].high},
-                     moves=("wrist_yaw",), used_by=(_TWO_POINT_FLEX, _REGRESSION)),
+        _reach("thumb_out", "thumb_abduction", "With your hand flat on the table, move your thumb away from your "
+                                               "index finger along the table as far as it goes, keeping it straight"),
+        _reach("thumb_across", "thumb_rotation", "With your hand flat on the table, swing your thumb across the palm "
+                                                 "towards the base of your little finger as far as it goes"),
+        _reach("wrist_down", "wrist_pitch", "Rest your forearm on the table with the hand past its edge, palm down, "
+                                            "and bend the hand down at the wrist as far as it goes"),
+        _reach("wrist_sideways", "wrist_yaw", "Rest your forearm and hand flat on the table and swing the hand "
+                                              "sideways at the wrist, towards the thumb, as far as it goes"),
     ]
 
 
@@ -278,8 +274,11 @@ def protocol_step(motion: str, pair: str = "", finger: str = "") -> ProtocolStep
     Examples
     --------
     >>> from glove_estimators.protocol import protocol_step
-    >>> protocol_step("zero_left", pair="index_middle").instruction()
-    'Lay your hand flat on the table edge and slowly bend only your index finger down and back, twice; keep your middle finger flat and touching it'
+    >>> step = protocol_step("zero_left", pair="index_middle")
+    >>> step.swept, step.still
+    (('index_mpj',), ('middle_mpj', 'middle_index_abduction'))
+    >>> step.instruction()[:61]
+    'Lay your hand flat on the table edge and slowly bend only you'
     """
     pair = pair if motion in PAIR_MOTIONS else ""
     finger = finger if motion in FINGER_MOTIONS else ""
