@@ -134,3 +134,17 @@ def test_stream_refuses_a_bad_udp_target_and_a_missing_port(calibration, capsys)
 def test_record_from_a_port_that_does_not_exist_fails_cleanly(tmp_path, capsys):
     assert main(["record", "--port", "/dev/does-not-exist", "--yes", "-o", str(tmp_path / "x.csv")]) == 2
     assert "error" in capsys.readouterr().err
+
+
+def test_record_an_18_sensor_glove_labels_only_the_sensors_it_has(tmp_path, capsys):
+    # The protocol names every joint of the hand; a glove without DIJ sensors records the others.
+    out = tmp_path / "s18.csv"
+    argv = ["record", "--emulate", "--layout", "cyberglove_18", "--repetitions", "1", "--yes", "--time-scale", "20",
+            "-o", str(out)]
+    assert main(argv) == 0
+    recording = read_recording(out)
+    assert "index_dij" not in recording.y.columns
+    flat = recording.y[(recording.y["motion"] == "flat").to_numpy()]
+    assert (flat[list(recording.X.columns)] == 0.0).all().all()
+    wrist = recording.y[(recording.y["motion"] == "wrist_down").to_numpy()]
+    assert (wrist["wrist_pitch"] == 80.0).all() and wrist["index_mpj"].isna().all()
