@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import itertools
 import sys
 from pathlib import Path
 from dataclasses import dataclass, field, replace
@@ -11,9 +12,9 @@ import numpy as np
 import pandas as pd
 
 from ..hand._layouts import FINGERS, PAIR_SENSORS
-from ..io import CyberGloveSource, GloveEmulator
+from ..io import CyberGloveSource, GloveEmulator, record_session
 from ..protocol import MotionStep, ProtocolTiming, motion_steps
-from ..recordings import check_labels, write_recording
+from ..recordings import write_recording
 from ..simulation import GloveSimulator
 from ._commands import CommandError, log
 from ._progress import ProgressBar
@@ -129,9 +130,13 @@ def guided_recording(source, steps, wedge_deg=25.0, ask=None, perform=None, max_
     """
     ask = ask or (lambda question: True)
     out = out or sys.stdout
-    recorded, labels = [], []
-    sensors = list(source.columns)
-    for number, step in enumerate(steps, start=1):
+    # The protocol names every joint of the hand; a glove without DIJ sensors records the others.
+    steps = [replace(step, angles={name: angle for name, angle in step.angles.items() if name in source.columns})
+             for step in steps]
+    numbers = itertools.count(1)
+
+    def record_step(step):
+        number = next(numbers)
         for attempt in range(1, max_attempts + 1):
             print(f"\n[{number}/{len(steps)}] {step.step.name} (repetition {step.repetition}): "
                   f"{step.step.instruction(wedge_deg)}.", file=out, flush=True)
@@ -147,15 +152,11 @@ def guided_recording(source, steps, wedge_deg=25.0, ask=None, perform=None, max_
             if attempt == max_attempts or not ask("  Record this motion again?"):
                 print("  keeping it as it is.", file=out, flush=True)
                 break
-        recorded.append(X)
-        # The protocol names every joint of the hand; a glove without DIJ sensors records the others.
-        step = replace(step, angles={name: angle for name, angle in step.angles.items() if name in sensors})
-        labels.append(step.labels(X.index, sensors))
         if on_done is not None:
             on_done(step)
-    X = pd.concat(recorded)
-    y = check_labels(pd.concat(labels), len(X))
-    return X, y
+        return X
+
+    return record_session(source, steps, read_step=record_step)
 
 
 def _read_with_progress(source, n_frames):

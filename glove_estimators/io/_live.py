@@ -147,7 +147,8 @@ def stream_calibrated(source, pipeline, chunk_size: int | None = None) -> Iterat
 
 
 def record_session(source, steps: Iterable[MotionStep], on_step: Callable[[MotionStep], None] | None = None,
-                   flush: bool = True) -> tuple[pd.DataFrame, pd.DataFrame]:
+                   flush: bool = True, read_step: Callable[[MotionStep], pd.DataFrame] | None = None,
+                   ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Record a labelled calibration session from a source.
 
     For each step, ``on_step(step)`` runs first: it tells the user which
@@ -163,6 +164,10 @@ def record_session(source, steps: Iterable[MotionStep], on_step: Callable[[Motio
         Called with each step before it is recorded.
     flush : bool, default=True
         Forget the frames that arrived before each step started.
+    read_step : callable, optional
+        ``read_step(step) -> DataFrame`` records one step's frames instead of
+        flushing and reading ``step.n_frames`` (a guided recording checks
+        each motion and has the user redo it there).
 
     Returns
     -------
@@ -192,9 +197,12 @@ def record_session(source, steps: Iterable[MotionStep], on_step: Callable[[Motio
     for step in steps:
         if on_step is not None:
             on_step(step)
-        if flush:
-            source.flush()
-        X = source.read(step.n_frames)
+        if read_step is not None:
+            X = read_step(step)
+        else:
+            if flush:
+                source.flush()
+            X = source.read(step.n_frames)
         recorded.append(X)
         labels.append(step.labels(X.index, sensors))
     X = pd.concat(recorded)
