@@ -79,7 +79,7 @@ def old_protocol_session():
     return X[keep], y[keep]
 
 
-@pytest.mark.parametrize("method", ["regression", "isosurface"])
+@pytest.mark.parametrize("method", ["linear", "regression", "isosurface"])
 def test_a_recording_without_the_thumb_and_wrist_steps_fits_every_fold(old_protocol_session, method):
     X, y = old_protocol_session
     for fold, train in folds(X, y):
