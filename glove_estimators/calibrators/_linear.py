@@ -33,7 +33,7 @@ class _Unmoved(CalibrationError):
 
 def _count_unit(layout):
     """One 8-bit count in the glove's counts; 1 when the glove is not known."""
-    return max(1.0, round(layout.count_scale)) if layout is not None else 1.0
+    return layout.count_unit if layout is not None else 1.0
 
 
 def min_span(values, layout) -> float:
@@ -78,7 +78,7 @@ class _LinearCalibrator(BaseCalibrator):
             point = find_points()
         except _Unmoved as problem:
             if self.on_unmoved == "raise":
-                raise
+                raise CalibrationError(str(problem)) from None
             if layout is not None and col.sensor is not None:
                 gain = layout.default_gain_of(col.sensor)
             else:

@@ -109,14 +109,18 @@ class GloveLayout:
         if len(self._index) != len(self.sensors):
             raise ValueError(f"layout {self.name!r} has duplicate sensor names")
         if not self.default_gain:
-            scale = max(1, round(self.count_scale))  # 1 on an 8-bit glove, 16 on a 12-bit one
-            gains = tuple((kind, gain * scale) for kind, gain in CYBERGLOVE_DEFAULT_GAIN)
+            gains = tuple((kind, gain * self.count_unit) for kind, gain in CYBERGLOVE_DEFAULT_GAIN)
             object.__setattr__(self, "default_gain", gains)
 
     @property
     def count_scale(self) -> float:
         """Counts of this glove per count of an 8-bit glove (1 for 1..254, 16 for 0..4095)."""
         return (self.count_range[1] + 1) / 256.0
+
+    @property
+    def count_unit(self) -> float:
+        """One count of an 8-bit glove in this glove's counts, in whole counts: 1, or 16 on a 12-bit glove."""
+        return float(max(1, round(self.count_scale)))
 
     def default_gain_of(self, name: str) -> float:
         """The typical counts per degree of sensor ``name`` (see ``default_gain``)."""

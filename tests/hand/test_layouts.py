@@ -177,3 +177,34 @@ def test_layout_for_columns_recognises_each_layouts_own_columns(layout):
     # A recording with exactly a layout's columns is that glove. The 5DT names are
     # all CyberGlove names too, but in another order and on another count range.
     assert layout_for_columns(layout.names) is layout
+
+
+# -- default gains: the fallback of a sensor a recording did not move ------------------------
+
+def test_every_layout_states_a_default_gain_for_every_sensor():
+    from glove_estimators.hand import LAYOUTS
+    for layout in LAYOUTS.values():
+        for sensor in layout.sensors:
+            assert layout.default_gain_of(sensor.name) > 0, (layout.name, sensor.name)
+
+
+def test_default_gains_follow_the_count_range():
+    from glove_estimators.hand import CYBERGLOVE_DEFAULT_GAIN, get_layout
+    eight_bit, twelve_bit = get_layout("cyberglove_22"), get_layout("5dt_16")
+    assert eight_bit.count_unit == 1.0 and twelve_bit.count_unit == 16.0
+    assert dict(eight_bit.default_gain) == dict(CYBERGLOVE_DEFAULT_GAIN)
+    # The MPJ workspaces of the paper's Table 1 (118-135 counts over 90 degrees) give about 1.4.
+    assert 118 / 90 <= eight_bit.default_gain_of("index_mpj") <= 135 / 90
+    for name in twelve_bit.names:
+        assert twelve_bit.default_gain_of(name) == 16 * eight_bit.default_gain_of(name)
+
+
+def test_a_layout_may_state_its_own_default_gains():
+    from glove_estimators.hand import GloveLayout, Sensor
+    layout = GloveLayout("custom", "a two-sensor test glove", (Sensor("index_mpj", "flex", "index_mpj_flexion"),
+                                                             Sensor("wrist_pitch", "wrist", "wrist_pitch")),
+                         default_gain=(("flex", 2.0),))
+    assert layout.default_gain_of("index_mpj") == 2.0
+    with pytest.raises(KeyError, match="states no default gain for 'wrist' sensors"):
+        layout.default_gain_of("wrist_pitch")
+    assert hash(layout) == hash(GloveLayout(layout.name, layout.model, layout.sensors, default_gain=(("flex", 2.0),)))
