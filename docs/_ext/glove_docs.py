@@ -11,6 +11,8 @@
 - ``glove-table``: the tables of the reference pages (layouts, sensors,
   ownership, vendor log columns, protocol constants), built from the package's
   own data so that they cannot drift from it.
+- ``protocol-table``: the user guide's table of the calibration protocol,
+  generated from :data:`glove_estimators.protocol.PROTOCOL`.
 """
 
 from __future__ import annotations
@@ -306,12 +308,7 @@ class GloveTable(Directive):
         if name not in GLOVE_TABLES:
             raise self.error(f"unknown glove-table {name!r}; known: {', '.join(GLOVE_TABLES)}")
         header, rows = GLOVE_TABLES[name]()
-        lines = [".. list-table::", "   :header-rows: 1", ""]
-        for row in [header, *rows]:
-            lines += [f"   * - {row[0]}", *(f"     - {cell}" for cell in row[1:])]
-        container = nodes.container()
-        self.state.nested_parse(StringList(lines, source=f"glove-table {name}"), self.content_offset, container)
-        return container.children
+        return _list_table(self, header, rows, source=f"glove-table {name}")
 
 
 class RecordingExample(Directive):
@@ -341,8 +338,30 @@ class RecordingExample(Directive):
         return out
 
 
+class ProtocolTable(Directive):
+    """``.. protocol-table::`` renders :func:`glove_estimators.protocol.describe_protocol` as a list-table."""
+
+    def run(self):
+        from glove_estimators.protocol import describe_protocol
+
+        header = ("``motion``", "what the user is told", "which joints move", "nominal angles (degrees)",
+                  "what it is for")
+        return _list_table(self, header, describe_protocol(), source="protocol-table", widths="14 30 20 16 20")
+
+
+def _list_table(directive, header, rows, source, widths=None):
+    """Parse ``header`` and ``rows`` of reST cells as a list-table inside ``directive``."""
+    lines = [".. list-table::", "   :header-rows: 1", *([f"   :widths: {widths}"] if widths else []), ""]
+    for row in (header, *rows):
+        lines += [f"   * - {row[0]}", *(f"     - {cell}" for cell in row[1:])]
+    container = nodes.container()
+    directive.state.nested_parse(StringList(lines, source=source), directive.content_offset, container)
+    return container.children
+
+
 def setup(app):
     app.add_directive("cli-help", CliHelp)
+    app.add_directive("protocol-table", ProtocolTable)
     app.add_directive("recording-example", RecordingExample)
     app.add_directive("glove-table", GloveTable)
     app.add_directive("include-if-exists", IncludeIfExists)

@@ -11,6 +11,7 @@ from glove_estimators import comparison_pipelines, load, save
 from glove_estimators.cli import main
 from glove_estimators.cli._record import check_motion, protocol_steps
 from glove_estimators.io import MotionStep
+from glove_estimators.protocol import PROTOCOL
 from glove_estimators.recordings import read_recording
 
 
@@ -29,11 +30,12 @@ def test_record_guides_checks_redoes_and_saves(recorded, capsys):
     steps = protocol_steps(1)
     # Plain-word instructions, one per motion, and the failed motion announced twice.
     assert "slowly bend only your index finger down and back, twice" in text
-    assert text.count("[4/31] zero_left index_middle") == 2
+    number = next(k for k, step in enumerate(steps, start=1) if step.motion == "zero_left")
+    assert text.count(f"[{number}/{len(steps)}] zero_left index_middle") == 2
     assert "check failed: your index finger moved only" in text
     recording = read_recording(out)
     assert len(recording.X) == sum(step.n_frames for step in steps)
-    assert list(recording.y["motion"].unique())[:4] == ["flat", "fist", "spread", "zero_left"]
+    assert list(recording.y["motion"].unique()) == list(dict.fromkeys(step.motion for step in PROTOCOL))
     # The kept zero_left is the redone one: the index finger really bends there.
     zero_left = recording.X[((recording.y["motion"] == "zero_left") & (recording.y["pair"] == "index_middle"))
                             .to_numpy()]
@@ -132,3 +134,17 @@ def test_stream_refuses_a_bad_udp_target_and_a_missing_port(calibration, capsys)
 def test_record_from_a_port_that_does_not_exist_fails_cleanly(tmp_path, capsys):
     assert main(["record", "--port", "/dev/does-not-exist", "--yes", "-o", str(tmp_path / "x.csv")]) == 1
     assert "error" in capsys.readouterr().err
+
+
+def test_record_an_18_sensor_glove_labels_only_the_sensors_it_has(tmp_path, capsys):
+    # The protocol names every joint of the hand; a glove without DIJ sensors records the others.
+    out = tmp_path / "s18.csv"
+    argv = ["record", "--emulate", "--layout", "cyberglove_18", "--repetitions", "1", "--yes", "--time-scale", "20",
+            "-o", str(out)]
+    assert main(argv) == 0
+    recording = read_recording(out)
+    assert "index_dij" not in recording.y.columns
+    flat = recording.y[(recording.y["motion"] == "flat").to_numpy()]
+    assert (flat[list(recording.X.columns)] == 0.0).all().all()
+    wrist = recording.y[(recording.y["motion"] == "wrist_down").to_numpy()]
+    assert (wrist["wrist_pitch"] == 80.0).all() and wrist["index_mpj"].isna().all()
