@@ -17,6 +17,7 @@ from ._version import __version__
 _EXPORTS = {
     # calibrators
     "CalibrationError": "calibrators",
+    "CalibrationWarning": "calibrators",
     "IsosurfaceAbductionCalibrator": "calibrators",
     "LinearAbductionCalibrator": "calibrators",
     "LinearFlexCalibrator": "calibrators",
