@@ -15,6 +15,7 @@ from ..calibrators import comparison_pipelines, rezero, transform_in_chunks
 from ..evaluation import RepetitionSplit, get_scorer
 from ..hand._layouts import layout_for_columns
 from ..recordings import WEDGE_MOTIONS, RecordingError, read_recording
+from ..utils._steps import pipeline_steps
 from ._progress import ProgressBar
 
 #: The score the CLI reports and grid-searches on: the paper's headline figure.
@@ -117,7 +118,7 @@ def command_rezero(args):
 
 def command_inspect(args):
     pipeline, info = load(args.calibration, return_metadata=True)
-    steps = [step for _, step in getattr(pipeline, "steps", [])] or [pipeline]
+    steps = pipeline_steps(pipeline)
     print(f"file:            {args.calibration}")
     print(f"method:          {info.get('method', ', '.join(type(s).__name__ for s in steps))}")
     print(f"steps:           {' -> '.join(type(s).__name__ for s in steps)}")

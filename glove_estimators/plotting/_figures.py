@@ -19,6 +19,7 @@ from ..hand._layouts import FINGERS, get_layout, layout_for_columns
 from ..hand._model import HandModel
 from ..maths import lut_grid
 from ..protocol._labels import MOTIONS, TRUE_PREFIX, ZERO_MOTIONS, check_labels, nominal_angles, select
+from ..utils._steps import pipeline_steps
 
 #: Line colours of the methods the paper compares, the same in every figure.
 METHOD_COLOURS = {"linear": "tab:blue", "regression": "tab:orange", "isosurface": "tab:green"}
@@ -260,21 +261,22 @@ def plot_abduction_traces(angles_by_method: dict, y: pd.DataFrame, pair: str, mo
 
 def _find_fitted_step(estimator, attribute, what):
     """The fitted step of ``estimator`` (itself or a Pipeline step) that has ``attribute``, and the steps before it."""
-    if hasattr(estimator, attribute):
-        return estimator, None
-    steps = getattr(estimator, "steps", None)
-    if steps is None:
+    steps = pipeline_steps(estimator)
+    for k, step in enumerate(steps):
+        if hasattr(step, attribute):
+            return step, steps[:k]
+    if steps == [estimator]:
         raise ValueError(f"expected a fitted {what} or a fitted Pipeline holding one, got {type(estimator).__name__}; "
                          f"fit it first")
-    for k, (_, step) in enumerate(steps):
-        if hasattr(step, attribute):
-            return step, (estimator[:k] if k else None)
-    raise ValueError(f"the pipeline has no fitted {what} step (steps: {', '.join(n for n, _ in steps)}); fit it first")
+    raise ValueError(f"the pipeline has no fitted {what} step (steps: {', '.join(n for n, _ in estimator.steps)}); "
+                     f"fit it first")
 
 
 def _what_the_step_saw(upstream, X):
     """``X`` as the step after ``upstream`` saw it in ``fit``: transformed by the steps before it."""
-    return X if upstream is None else calibrated_frame(upstream, X)
+    for step in upstream:
+        X = calibrated_frame(step, X)
+    return X
 
 
 def plot_isosurface(calibrator, sensor: str, X=None, y=None, *, figsize=(11.0, 9.0), view=None):

@@ -1,5 +1,6 @@
-"""Utilities: estimator discovery and the shared test instances."""
+"""Utilities: estimator discovery, pipeline steps and the shared test instances."""
 
 from ._discovery import all_estimators
+from ._steps import pipeline_steps
 
-__all__ = ["all_estimators"]
+__all__ = ["all_estimators", "pipeline_steps"]
