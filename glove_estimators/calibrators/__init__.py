@@ -1,6 +1,6 @@
 """The calibrators: the paper's isosurface method and the baselines it is compared against."""
 
-from ._base import BaseCalibrator, CalibrationError
+from ._base import BaseCalibrator, CalibrationError, CountRangeWarning, ReadingError
 from ._chunked import DEFAULT_CHUNK_ROWS, transform_in_chunks
 from ._isosurface import IsosurfaceAbductionCalibrator
 from ._linear import LinearAbductionCalibrator, LinearFlexCalibrator, RegressionCalibrator
@@ -8,6 +8,7 @@ from ._pipelines import comparison_pipelines, make_calibration_pipeline
 from ._rezero import rezero
 
 __all__ = [
-    "BaseCalibrator", "CalibrationError", "DEFAULT_CHUNK_ROWS", "transform_in_chunks", "IsosurfaceAbductionCalibrator", "LinearAbductionCalibrator", "LinearFlexCalibrator",
+    "BaseCalibrator", "CalibrationError", "CountRangeWarning", "DEFAULT_CHUNK_ROWS", "ReadingError",
+    "transform_in_chunks", "IsosurfaceAbductionCalibrator", "LinearAbductionCalibrator", "LinearFlexCalibrator",
     "RegressionCalibrator", "comparison_pipelines", "make_calibration_pipeline", "rezero",
 ]

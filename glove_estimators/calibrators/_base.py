@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import inspect
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 from sklearn.base import BaseEstimator, OneToOneFeatureMixin, TransformerMixin
+from sklearn.utils._param_validation import StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from ..hand._layouts import LAYOUTS, GloveLayout, get_layout, layout_for_columns, layout_for_width
@@ -20,6 +23,30 @@ GENERIC_SENSOR = {"flex": ("index_mpj", 1), "abduction": ("middle_index_abductio
 
 class CalibrationError(ValueError):
     """The recording cannot calibrate a sensor; the message says which posture to record again."""
+
+
+class ReadingError(ValueError):
+    """A reading a calibrator cannot convert: NaN, inf, or a count outside the glove's range.
+
+    The message names the column and the row. ``row`` counts from the first
+    row of the X that was passed; :meth:`shifted` gives the same error for a
+    caller that passed one slice of a larger input.
+    """
+
+    def __init__(self, template: str, row: int, fields: dict | None = None):
+        self.template, self.row, self.fields = template, int(row), dict(fields or {})
+        super().__init__(template.format(row=self.row, **self.fields))
+
+    def __reduce__(self):  # joblib sends a worker's error back by pickling it
+        return type(self), (self.template, self.row, self.fields)
+
+    def shifted(self, offset: int) -> ReadingError:
+        """The same error, with the row counted from ``offset`` rows earlier."""
+        return type(self)(self.template, self.row + offset, self.fields)
+
+
+class CountRangeWarning(UserWarning):
+    """Readings outside the glove's count range were clipped to it (``out_of_range="clip"``)."""
 
 
 @dataclass(frozen=True)
@@ -37,17 +64,43 @@ class BaseCalibrator(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
     """Base class: converts the columns it owns and passes the others through.
 
     Subclasses set ``_owner`` (``"flex"``, ``"abduction"`` or ``"all"``),
-    ``_requires_labels``, and implement ``_fit_columns`` and
-    ``_transform_array``.
+    ``_requires_labels``, and implement ``fit`` (starting with
+    :meth:`_validate_fit_data`) and ``_transform_array``.
+
+    Every calibrator checks the readings it converts against the count range
+    of its glove layout (``out_of_range``). Without a known layout (an
+    unnamed array whose width matches no glove, as in scikit-learn's own
+    estimator checks) there is no range to check against and every finite
+    reading is converted.
     """
 
     _owner = "all"
     _requires_labels = False
+    #: Fitted attributes added after format 1 of the deployment files, with the value that
+    #: reproduces how a calibration saved without them transformed (see ``__setstate__``).
+    _fitted_attribute_defaults: dict = {}
 
     _parameter_constraints: dict = {
         "sensors": ["array-like", None],
         "layout": [str, GloveLayout],
+        "out_of_range": [StrOptions({"raise", "clip"})],
     }
+
+    def __setstate__(self, state):
+        """Restore a pickled or saved calibrator, filling in what an older version did not store.
+
+        A parameter added since takes its ``__init__`` default, and a fitted
+        attribute added since its entry in ``_fitted_attribute_defaults``, so
+        that a deployment file keeps transforming as it did.
+        """
+        signature = inspect.signature(type(self).__init__)
+        for name, parameter in signature.parameters.items():
+            if name != "self" and parameter.default is not inspect.Parameter.empty:
+                state.setdefault(name, parameter.default)
+        if "n_features_in_" in state:  # fitted
+            for name, default in self._fitted_attribute_defaults.items():
+                state.setdefault(name, default)
+        super().__setstate__(state)
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
@@ -58,16 +111,92 @@ class BaseCalibrator(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
 
     # -- validation ---------------------------------------------------------
 
-    def _validate_X(self, X, reset):
+    def _validate_fit_data(self, X, y):
+        """Validate what ``fit`` is given: X as a float array, the labels (or None) and the owned columns.
+
+        The readings of the columns this calibrator reads are checked for
+        NaN and inf, and those it converts against the layout's count range
+        (clipped with ``out_of_range="clip"``).
+        """
         index = X.index if isinstance(X, pd.DataFrame) else None
-        X = validate_data(self, X, reset=reset, dtype=[np.float64, np.float32], ensure_all_finite=False)
-        _refuse_non_finite(X, getattr(self, "feature_names_in_", None), index)
+        X = validate_data(self, X, reset=True, dtype=[np.float64, np.float32], ensure_all_finite=False)
+        labels = self._validate_y(y, X.shape[0], index)
+        owned = self._owned_columns(X.shape[1])
+        names = getattr(self, "feature_names_in_", None)
+        layout = self._resolve_layout(None if names is None else [str(n) for n in names], X.shape[1])
+        counted = np.array([c.position for c in owned], dtype=np.intp)
+        read = np.union1d(counted, self._neighbour_positions(owned, X.shape[1])).astype(np.intp)
+        return self._check_readings(X, counted, read, layout, index), labels, owned
+
+    def _validate_X(self, X):
+        """Validate X for a fitted calibrator (``reset=False``) and check the readings it reads."""
+        index = X.index if isinstance(X, pd.DataFrame) else None
+        X = validate_data(self, X, reset=False, dtype=[np.float64, np.float32], ensure_all_finite=False)
+        return self._check_fitted_readings(X, index)
+
+    def _neighbour_positions(self, owned, n_features):
+        """Columns read, beside the owned ones, to convert them (the isosurface's flex neighbours)."""
+        return np.empty(0, dtype=np.intp)
+
+    def _read_positions(self):
+        """The fitted columns transform reads: the owned ones, and any neighbours."""
+        return self.columns_
+
+    def _check_fitted_readings(self, X, index=None):
+        """:meth:`_check_readings` with the fitted columns and layout."""
+        layout = self.layout if isinstance(self.layout, GloveLayout) else LAYOUTS.get(self.layout_)
+        return self._check_readings(X, self.columns_, self._read_positions(), layout, index)
+
+    def _check_readings(self, X, counted, read, layout, index):
+        """Refuse NaN and inf in the ``read`` columns, and counts outside the layout's range in ``counted``.
+
+        Only the columns a calibrator reads are checked: the others pass
+        through, so an earlier pipeline step may have made them NaN (an
+        isosurface with ``out_of_domain="nan"``) or degrees. ``counted`` are
+        the raw-count columns it converts. With ``out_of_range="clip"`` a copy
+        with those counts clipped is returned, and a warning counts them.
+        """
+        names = getattr(self, "feature_names_in_", None)
+        block = X if len(read) == X.shape[1] else X[:, read]
+        if block.size and not np.isfinite(block.sum()):  # one pass: a NaN or inf makes the sum non-finite
+            _refuse_non_finite(block, names, index, read)
+        if layout is None or not len(counted) or not X.shape[0]:
+            return X  # no known glove, no known range
+        low, high = layout.count_range
+        counts = X[:, counted]
+        if counts.min() >= low and counts.max() <= high:
+            return X
+        outside = (counts < low) | (counts > high)
+        row, k = np.argwhere(outside)[0]
+        where = {"column": _column_label(names, counted[k]), "index": _index_label(index, row),
+                 "layout": layout.name, "low": low, "high": high, "n_outside": int(outside.sum())}
+        if self.out_of_range == "raise":
+            raise ReadingError(
+                "column {column} reads {value:g} at row {row}{index}, outside the count range {low}..{high} of "
+                "the {layout} layout ({n_outside} reading(s) in all). A count outside the glove's range is a fault "
+                "of the glove, its cable or the recording: check them and drop those samples, pass out_of_range="
+                "'clip' to clip them to the range, or pass layout= if this is another glove",
+                row, {**where, "value": float(counts[row, k])})
+        per_column = outside.sum(axis=0)
+        warnings.warn(CountRangeWarning(
+            f"{type(self).__name__} clipped {where['n_outside']} reading(s) outside the count range {low}..{high} "
+            f"of the {layout.name} layout to it ("
+            + ", ".join(f"{_column_label(names, j)}: {n}" for j, n in zip(counted, per_column, strict=True) if n)
+            + f"; first at row {row}{where['index']}); check the glove and its cable"), stacklevel=4)
+        X = X.copy(order="K")
+        X[:, counted] = np.clip(counts, low, high)
         return X
 
-    def _validate_y(self, y, n_samples):
-        """The label frame, or None when ``y`` carries no labels and the calibrator can do without."""
+    def _validate_y(self, y, n_samples, index=None):
+        """The label frame, or None when ``y`` carries no labels and the calibrator can do without.
+
+        ``index`` is X's index when X is a DataFrame: the labels must then
+        have the same index, element by element.
+        """
         if has_labels(y):
-            return check_labels(y, n_samples)
+            labels = check_labels(y, n_samples)
+            _refuse_misaligned_labels(index, labels.index)
+            return labels
         if self._requires_labels:
             if y is None:
                 raise LabelError(
@@ -170,25 +299,65 @@ class BaseCalibrator(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
             ``set_output(transform="pandas")``.
         """
         check_is_fitted(self)
-        X = self._validate_X(X, reset=False)
-        return self._transform_array(X)
+        return self._transform_array(self._validate_X(X))
+
+    def _transform_checked(self, X: np.ndarray) -> np.ndarray:
+        """The fast path of a live stream: a 2-D float array in the fitted column order, readings checked."""
+        return self._transform_array(self._check_fitted_readings(X))
 
     def _transform_array(self, X: np.ndarray) -> np.ndarray:  # pragma: no cover - abstract
         raise NotImplementedError
 
 
-def _refuse_non_finite(X, names, index):
+def _column_label(names, position):
+    return repr(str(names[position])) if names is not None else f"{position}"
+
+
+def _index_label(index, row):
+    return "" if index is None else f", index {_shown(index[row])}"
+
+
+def _shown(label) -> str:
+    """An index label as a user wrote it: quoted when a string, else as printed (``117.0``, not ``np.float64``)."""
+    return repr(label) if isinstance(label, str) else str(label)
+
+
+def _same_label(a, b) -> bool:
+    try:
+        return bool(a == b) or bool(pd.isna(a) and pd.isna(b))
+    except (TypeError, ValueError):  # labels that do not compare, or tuples of a MultiIndex holding NaN
+        return False
+
+
+def _refuse_non_finite(block, names, index, positions):
     """Name the column and row of the first NaN or inf, which sklearn's own message does not."""
-    if X.size == 0 or np.isfinite(X.sum()):  # one pass: a NaN or inf makes the sum non-finite
-        return
-    bad = ~np.isfinite(X)  # the sum may also have overflowed: look properly
+    bad = ~np.isfinite(block)  # the sum may also have overflowed: look properly
     if bad.any():
-        row, col = np.argwhere(bad)[0]
-        column = repr(str(names[col])) if names is not None else f"{col}"
-        where = f"row {row}" + (f", index {index[row]!r}" if index is not None else "")
-        raise ValueError(
-            f"Input X contains NaN or inf in column {column} (first at {where}); {int(bad.sum())} value(s) in "
-            f"all. Drop or interpolate those samples before calibrating")
+        row, k = np.argwhere(bad)[0]
+        raise ReadingError(
+            "Input X contains NaN or inf in column {column} (first at row {row}{index}); {count} value(s) in "
+            "all. Drop or interpolate those samples before calibrating",
+            row, {"column": _column_label(names, positions[k]), "index": _index_label(index, row),
+                  "count": int(bad.sum())})
+
+
+def _refuse_misaligned_labels(x_index, y_index):
+    """Refuse labels whose index is not X's, element by element (frames read together share time stamps)."""
+    if x_index is None or x_index.equals(y_index):
+        return
+    xs, ys = x_index.to_numpy(dtype=object), y_index.to_numpy(dtype=object)
+    differ = np.fromiter((not _same_label(a, b) for a, b in zip(xs, ys, strict=True)), dtype=bool, count=len(xs))
+    row = int(np.argmax(differ))
+    try:
+        shuffled = x_index.sort_values().equals(y_index.sort_values())
+    except TypeError:  # labels of mixed types do not sort
+        shuffled = False
+    how = "the same index values in another order" if shuffled else "another index"
+    raise LabelError(
+        f"y's index does not match X's: y has {how}, {int(differ.sum())} of {len(xs)} rows differ, the first at "
+        f"row {row} (X: {_shown(xs[row])}, y: {_shown(ys[row])}). Each label row must describe the row of X at the same "
+        f"position: take X and y from one recording and select rows of both with the same mask, or align y with "
+        f"y.loc[X.index]")
 
 
 def reading_resolution(values: np.ndarray) -> float:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ._base import ReadingError
+
 #: Rows per chunk: large enough that per-call overhead vanishes, small enough that
 #: the temporaries of a chunk stay a few megabytes.
 DEFAULT_CHUNK_ROWS = 65_536
@@ -32,6 +34,12 @@ def transform_in_chunks(calibration, X: pd.DataFrame, chunk_rows=DEFAULT_CHUNK_R
         float64 angles (float32 for float32 input), same columns and index,
         equal to ``calibration.transform(X)``.
 
+    Raises
+    ------
+    ReadingError
+        For a NaN, inf or out-of-range reading, naming its row of ``X``
+        (not of the chunk).
+
     Examples
     --------
     >>> from glove_estimators import comparison_pipelines, simulate_session
@@ -50,7 +58,10 @@ def transform_in_chunks(calibration, X: pd.DataFrame, chunk_rows=DEFAULT_CHUNK_R
     # Column-major, like a DataFrame's own block, so wrapping it below copies nothing.
     out = np.empty((len(X), X.shape[1]), dtype=dtype, order="F")
     for start in range(0, len(X), chunk_rows):
-        part = calibration.transform(X.iloc[start:start + chunk_rows])
+        try:
+            part = calibration.transform(X.iloc[start:start + chunk_rows])
+        except ReadingError as error:
+            raise error.shifted(start) from None
         out[start:start + len(part)] = part.to_numpy() if isinstance(part, pd.DataFrame) else part
         if progress is not None:
             progress(len(part))

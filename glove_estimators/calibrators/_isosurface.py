@@ -20,6 +20,11 @@ from ._base import BaseCalibrator, CalibrationError, reading_resolution
 _PER_POINT_UP_TO_ROWS = 4
 #: A moving finger's flex readings must span at least this many reading steps (counts).
 MIN_TRAJECTORY_SPAN_IN_STEPS = 10
+#: A trajectory's robust extent: these quantiles of each reading, not its minimum and maximum.
+SPIKE_QUANTILE = 0.01
+#: A sample further outside a trajectory's robust extent than this fraction of it is a spike: clean
+#: simulated extremes lie within 3% of it, a glitch to the end of the count range far beyond.
+SPIKE_FENCE = 0.25
 
 
 class IsosurfaceAbductionCalibrator(BaseCalibrator):
@@ -46,6 +51,12 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
     4. triangulate all points, interpolate linearly, and tabulate S0 on a
        ``lut_resolution`` x ``lut_resolution`` look-up table over the bounding
        rectangle of the two flex readings.
+
+    A few spikes in the trajectories (a glitch of the glove or its cable) are
+    left out before step 1: a sample further outside
+    the robust extent of the trajectory (its 1% and 99% quantiles) than a
+    quarter of that extent sets neither the surface nor the LUT's domain.
+    ``surfaces_`` counts them per trajectory.
 
     The gain comes from the ``spread`` posture (zero flexion, maximal spread,
     a known nominal angle).
@@ -80,8 +91,19 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         What a flex reading outside the LUT's domain gives: ``"clamp"``
         evaluates S0 at the nearest edge of the domain (the flexion the
         calibration saw last), ``"extrapolate"`` extends the edge cells'
-        bilinear patches, ``"nan"`` returns NaN. See
+        bilinear patches, ``"nan"`` returns NaN (which a later pipeline step
+        passes through, as it does not read abduction columns). See
         :meth:`count_out_of_domain` to see how often it happens.
+    out_of_range : {"raise", "clip"}, default="raise"
+        What an abduction reading outside the layout's count range (a spike
+        of 300 or 0 on an 8-bit glove) does in ``fit`` and ``transform``:
+        ``"raise"`` refuses it with a
+        :class:`~glove_estimators.calibrators.ReadingError` naming the
+        column, the row and the range; ``"clip"`` clips it to the range and
+        emits a :class:`~glove_estimators.calibrators.CountRangeWarning` that
+        counts the clipped readings. The flex neighbours are checked by the
+        step that converts them (they may be degrees here). Without a known
+        layout, no reading is out of range.
 
     Attributes
     ----------
@@ -104,7 +126,8 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
     surfaces_ : dict
         Per sensor, everything fitted (planes, cubic coefficients, curve and
         parabola samples, the triangulated points, the LUT) as plain arrays,
-        ready to plot.
+        ready to plot, and ``n_spikes``: per zero trajectory, the samples
+        left out as spikes.
     layout_ : str or None
     n_features_in_ : int
     feature_names_in_ : ndarray of str
@@ -148,7 +171,7 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
     }
 
     def __init__(self, lut_resolution=64, n_arc_samples=16, n_rotations=161, n_parabola_samples=9,
-                 sensors=None, layout="auto", out_of_domain="clamp"):
+                 sensors=None, layout="auto", out_of_domain="clamp", out_of_range="raise"):
         self.lut_resolution = lut_resolution
         self.n_arc_samples = n_arc_samples
         self.n_rotations = n_rotations
@@ -156,6 +179,7 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         self.sensors = sensors
         self.layout = layout
         self.out_of_domain = out_of_domain
+        self.out_of_range = out_of_range
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y):
@@ -173,16 +197,17 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         -------
         self
         """
-        X = self._validate_X(X, reset=True)
-        labels = self._validate_y(y, X.shape[0])
-        owned = self._owned_columns(X.shape[1])
+        X, labels, owned = self._validate_fit_data(X, y)
         neighbours, luts, domains, gains, self.surfaces_ = [], [], [], [], {}
         for col in owned:
             left, right, pair = self._neighbours(col, X.shape[1])
-            trajectories = [self._trajectory(X, labels, col, left, right, pair, motion) for motion in ZERO_MOTIONS]
+            trajectories, n_spikes = {}, {}
+            for motion in ZERO_MOTIONS:
+                trajectories[motion], n_spikes[motion] = self._trajectory(X, labels, col, left, right, pair, motion)
             surface = fit_zero_abduction_surface(
-                *trajectories, n_arc_samples=self.n_arc_samples, n_rotations=self.n_rotations,
+                *trajectories.values(), n_arc_samples=self.n_arc_samples, n_rotations=self.n_rotations,
                 n_parabola_samples=self.n_parabola_samples, lut_resolution=self.lut_resolution)
+            surface["n_spikes"] = n_spikes
             surface["gain"] = self._gain(X, labels, col, left, right, pair, surface)
             surface["neighbours"] = [self._column_name(left), self._column_name(right)]
             self.surfaces_[col.column] = surface
@@ -198,6 +223,12 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         self.lut_coefficients_ = np.array([bilinear_coefficients(lut) for lut in self.luts_]).reshape(
             len(owned), 4, -1)
         return self
+
+    def _neighbour_positions(self, owned, n_features):
+        return np.array([self._neighbours(col, n_features)[:2] for col in owned], dtype=np.intp).ravel()
+
+    def _read_positions(self):
+        return np.union1d(self.columns_, self.neighbour_columns_.ravel())
 
     def _column_name(self, position):
         names = getattr(self, "feature_names_in_", None)
@@ -230,7 +261,7 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
             raise CalibrationError(
                 f"pair {pair!r} has no '{motion}' trajectory, which {type(self).__name__} needs for "
                 f"{col.column!r}; record it: {_HOW_TO_RECORD[motion].format(pair=pair.replace('_', ' and '))}")
-        points = X[mask][:, [left, right, col.position]].astype(np.float64)
+        points, n_spikes = _without_spikes(X[mask][:, [left, right, col.position]].astype(np.float64))
         moving = {"zero_left": [0], "zero_right": [1], "zero_both": [0, 1]}[motion]
         for k in moving:
             span = np.ptp(points[:, k])
@@ -241,7 +272,7 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
                     f"the {finger} finger never moved during '{motion}' of pair {pair!r}: its flex readings span "
                     f"{span:g}, under {MIN_TRAJECTORY_SPAN_IN_STEPS} reading steps ({step:.2g}); record "
                     f"'{motion}' again, bending the {finger} finger fully")
-        return points
+        return points, n_spikes
 
     def _gain(self, X, labels, col, left, right, pair, surface):
         mask = select(labels, "spread")
@@ -307,9 +338,33 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
             ``{sensor: count}``.
         """
         check_is_fitted(self)
-        X = self._validate_X(X, reset=False)
+        X = self._validate_X(X)
         return {name: count_outside(self.domains_[k], X[:, left], X[:, right])
                 for k, (name, (left, right)) in enumerate(zip(self.sensors_, self.neighbour_columns_, strict=True))}
+
+
+def _without_spikes(points: np.ndarray) -> tuple[np.ndarray, int]:
+    """The rows of a trajectory that are no spike, and how many were left out.
+
+    A spike lies further outside the robust extent of its column (the
+    :data:`SPIKE_QUANTILE` and ``1 - SPIKE_QUANTILE`` quantiles) than
+    :data:`SPIKE_FENCE` times the largest such extent of the trajectory, so
+    that a finger held still, whose extent is only its noise, keeps its
+    samples.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> sweep = np.column_stack([np.linspace(60, 180, 200), np.full(200, 90.0), np.linspace(200, 150, 200)])
+    >>> sweep[50, 0] = 1e6                      # one spike of the glove
+    >>> kept, n_spikes = _without_spikes(sweep)
+    >>> len(kept), n_spikes, kept[:, 0].max()
+    (199, 1, np.float64(180.0))
+    """
+    low, high = np.quantile(points, [SPIKE_QUANTILE, 1.0 - SPIKE_QUANTILE], axis=0)
+    fence = SPIKE_FENCE * float(np.max(high - low))
+    keep = np.all((points >= low - fence) & (points <= high + fence), axis=1)
+    return points[keep], int(len(points) - keep.sum())
 
 
 _HOW_TO_RECORD = {

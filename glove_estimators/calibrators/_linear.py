@@ -58,11 +58,12 @@ class _TwoPointCalibrator(_LinearCalibrator):
         "quantile": [Interval(Real, 0.0, 0.5, closed="left")],
     }
 
-    def __init__(self, sensors=None, layout="auto", limits=None, quantile=0.01):
+    def __init__(self, sensors=None, layout="auto", limits=None, quantile=0.01, out_of_range="raise"):
         self.sensors = sensors
         self.layout = layout
         self.limits = limits
         self.quantile = quantile
+        self.out_of_range = out_of_range
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y=None):
@@ -82,11 +83,9 @@ class _TwoPointCalibrator(_LinearCalibrator):
         -------
         self
         """
-        X = self._validate_X(X, reset=True)
-        labels = self._validate_y(y, X.shape[0])
+        X, labels, owned = self._validate_fit_data(X, y)
         if X.shape[0] < 2:
             raise ValueError(f"{type(self).__name__} needs more than 1 sample to find two points, got 1 sample")
-        owned = self._owned_columns(X.shape[1])
         if labels is not None:
             for posture in self._postures:
                 if not select(labels, posture).any():
@@ -181,6 +180,16 @@ class LinearFlexCalibrator(_TwoPointCalibrator):
         The robust extremes are the ``quantile`` and ``1 - quantile``
         quantiles of each sensor's readings: a few spikes must not set the
         gain, and 1% of a session is a couple of seconds.
+    out_of_range : {"raise", "clip"}, default="raise"
+        What a reading outside the layout's count range (a spike of 300 or 0
+        on an 8-bit glove) does in ``fit`` and ``transform``: ``"raise"``
+        refuses it with a :class:`~glove_estimators.calibrators.ReadingError`
+        naming the column, the row and the range; ``"clip"`` clips it to the
+        range and emits a
+        :class:`~glove_estimators.calibrators.CountRangeWarning` that counts
+        the clipped readings. Only the columns it converts are checked.
+        Without a known layout (an unnamed array whose width is no glove's),
+        no reading is out of range.
 
     Attributes
     ----------
@@ -240,6 +249,9 @@ class LinearAbductionCalibrator(_TwoPointCalibrator):
         Per-user static constraints ``{sensor: (low, high)}`` in degrees.
     quantile : float, default=0.01
         Quantile of the robust extremes.
+    out_of_range : {"raise", "clip"}, default="raise"
+        Readings outside the layout's count range, as in
+        :class:`LinearFlexCalibrator`.
 
     Attributes
     ----------
@@ -300,6 +312,9 @@ class RegressionCalibrator(_LinearCalibrator):
         same total weight, closer to the handful of posture points of the
         paper's Fig. 8: long trajectories then no longer outvote a short
         posture such as ``spread``.
+    out_of_range : {"raise", "clip"}, default="raise"
+        Readings outside the layout's count range, as in
+        :class:`LinearFlexCalibrator`.
 
     Attributes
     ----------
@@ -337,12 +352,14 @@ class RegressionCalibrator(_LinearCalibrator):
         "weighting": [StrOptions({"sample", "motion"})],
     }
 
-    def __init__(self, sensors=None, layout="auto", limits=None, quantile=0.01, weighting="sample"):
+    def __init__(self, sensors=None, layout="auto", limits=None, quantile=0.01, weighting="sample",
+                 out_of_range="raise"):
         self.sensors = sensors
         self.layout = layout
         self.limits = limits
         self.quantile = quantile
         self.weighting = weighting
+        self.out_of_range = out_of_range
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y):
@@ -359,9 +376,7 @@ class RegressionCalibrator(_LinearCalibrator):
         -------
         self
         """
-        X = self._validate_X(X, reset=True)
-        labels = self._validate_y(y, X.shape[0])
-        owned = self._owned_columns(X.shape[1])
+        X, labels, owned = self._validate_fit_data(X, y)
         lines, self.n_points_, self.points_ = [], {}, {}
         motion_weights = _equal_motion_weights(labels) if self.weighting == "motion" else None
         for col in owned:

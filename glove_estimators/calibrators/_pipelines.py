@@ -22,8 +22,16 @@ def make_calibration_pipeline(*steps, memory=None):
     return make_pipeline(*steps, memory=memory).set_output(transform="pandas")
 
 
-def comparison_pipelines(lut_resolution=64):
+def comparison_pipelines(lut_resolution=64, out_of_range="raise"):
     """The three calibrations the paper compares, each converting every sensor.
+
+    Parameters
+    ----------
+    lut_resolution : int, default=64
+        The isosurface's LUT nodes per axis.
+    out_of_range : {"raise", "clip"}, default="raise"
+        Every step's answer to a count outside the glove's range: refuse it,
+        or clip it with a warning (see :class:`LinearFlexCalibrator`).
 
     Returns
     -------
@@ -33,8 +41,10 @@ def comparison_pipelines(lut_resolution=64):
         ``"isosurface"``: the paper's abduction calibration with two-point flex.
     """
     return {
-        "linear": make_calibration_pipeline(LinearFlexCalibrator(), LinearAbductionCalibrator()),
-        "regression": make_calibration_pipeline(RegressionCalibrator()),
-        "isosurface": make_calibration_pipeline(IsosurfaceAbductionCalibrator(lut_resolution=lut_resolution),
-                                                LinearFlexCalibrator()),
+        "linear": make_calibration_pipeline(LinearFlexCalibrator(out_of_range=out_of_range),
+                                            LinearAbductionCalibrator(out_of_range=out_of_range)),
+        "regression": make_calibration_pipeline(RegressionCalibrator(out_of_range=out_of_range)),
+        "isosurface": make_calibration_pipeline(
+            IsosurfaceAbductionCalibrator(lut_resolution=lut_resolution, out_of_range=out_of_range),
+            LinearFlexCalibrator(out_of_range=out_of_range)),
     }

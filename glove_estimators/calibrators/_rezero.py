@@ -9,6 +9,7 @@ import pandas as pd
 from sklearn.utils.validation import check_is_fitted
 
 from ..maths import bilinear_coefficients, lut_lookup
+from ..utils._steps import pipeline_steps
 from ._isosurface import IsosurfaceAbductionCalibrator
 from ._linear import _LinearCalibrator
 
@@ -60,15 +61,12 @@ def rezero(calibration, X_flat, flat_angles=None):
         raise ValueError("X_flat must be a non-empty DataFrame of readings of the flat posture")
     flat_angles = flat_angles or {}
     updated = copy.deepcopy(calibration)
-    steps = [step for _, step in updated.steps] if hasattr(updated, "steps") else [updated]
     data, rows = X_flat, []
-    for step in steps:
-        values = step._validate_X(data, reset=False)
-        medians = np.median(values.astype(np.float64), axis=0)
+    for step in pipeline_steps(updated):
         if isinstance(step, _LinearCalibrator):
-            rows += _rezero_linear(step, medians, flat_angles)
+            rows += _rezero_linear(step, _flat_medians(step, data), flat_angles)
         elif isinstance(step, IsosurfaceAbductionCalibrator):
-            rows += _rezero_isosurface(step, medians, flat_angles)
+            rows += _rezero_isosurface(step, _flat_medians(step, data), flat_angles)
         else:
             raise TypeError(f"rezero knows glove_estimators calibrators, not {type(step).__name__}")
         data = step.transform(data)
@@ -76,6 +74,11 @@ def rezero(calibration, X_flat, flat_angles=None):
             data = pd.DataFrame(data, columns=X_flat.columns, index=X_flat.index)
     drift = pd.DataFrame(rows, columns=["sensor", "step", "drift", "drift_deg"]).set_index("sensor")
     return updated, drift
+
+
+def _flat_medians(step, data):
+    """Per column, the median reading of the flat posture as ``step`` sees it (its readings checked)."""
+    return np.median(step._validate_X(data).astype(np.float64), axis=0)
 
 
 def _rezero_linear(step, medians, flat_angles):

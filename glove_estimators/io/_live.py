@@ -7,23 +7,16 @@ from typing import Callable, Iterable, Iterator, Mapping
 
 import numpy as np
 import pandas as pd
-from sklearn.pipeline import Pipeline
 from sklearn.utils.validation import check_is_fitted
 
 from ..hand._layouts import PAIRS
 from ..protocol._labels import FINGER_MOTIONS, MOTIONS, PAIR_MOTIONS, check_labels
-
-
-def _pipeline_steps(estimator) -> list:
-    """The transformers ``Pipeline.transform`` would run, in order."""
-    if isinstance(estimator, Pipeline):
-        return [step for _, step in estimator.steps if step is not None and step != "passthrough"]
-    return [estimator]
+from ..utils._steps import pipeline_steps
 
 
 def _array_transform(step) -> Callable[[np.ndarray], np.ndarray]:
-    """The step's ``_transform_array``, or its ``transform`` wrapped to take and give arrays."""
-    fast = getattr(step, "_transform_array", None)
+    """The step's ``_transform_checked`` or ``_transform_array``, else its ``transform`` taking and giving arrays."""
+    fast = getattr(step, "_transform_checked", None) or getattr(step, "_transform_array", None)
     if fast is not None:
         return fast
     # A step fitted on named columns is given them back, as the pipeline does,
@@ -43,8 +36,10 @@ class LiveCalibrator:
     ``Pipeline.transform`` on a one-row DataFrame spends most of its time
     building and validating the frame. Here each step runs its private
     ``_transform_array`` (2-D float64 in the fitted column order, no
-    validation; every calibrator of this library has one) directly; a step
-    without it runs its ``transform``. The numbers are the pipeline's own.
+    validation) directly; a calibrator of this library runs
+    ``_transform_checked``, which also checks the readings it converts (NaN,
+    the glove's count range), and a step with neither runs its
+    ``transform``. The numbers, and the refusals, are the pipeline's own.
 
     Parameters
     ----------
@@ -79,7 +74,7 @@ class LiveCalibrator:
     def __init__(self, pipeline):
         check_is_fitted(pipeline)
         self.pipeline = pipeline
-        steps = _pipeline_steps(pipeline)
+        steps = pipeline_steps(pipeline)
         if not steps:
             raise ValueError("the pipeline has no step to run: every step is 'passthrough' or None")
         self._transforms = [_array_transform(step) for step in steps]

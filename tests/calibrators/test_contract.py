@@ -466,13 +466,14 @@ def assert_message(error, *parts):
 @pytest.mark.parametrize("stage", ["fit", "transform"])
 def test_nan_in_X_is_refused_naming_the_column(name, stage, session22, fitted22, fit_calibrator):
     X = (session22.X_train if stage == "fit" else session22.X).copy()
-    X.iloc[5, X.columns.get_loc("index_pij")] = np.nan
+    column = "index_pij" if OWNS[name]("index_pij") else "ring_middle_abduction"  # a column it reads
+    X.iloc[5, X.columns.get_loc(column)] = np.nan
     with pytest.raises(ValueError) as error:
         if stage == "fit":
             fit_calibrator(name, session22, X)
         else:
             fitted22[name].transform(X)
-    assert_message(error, "NaN", "'index_pij'", "Drop or interpolate")
+    assert_message(error, "NaN", repr(column), "Drop or interpolate")
 
 
 def test_renamed_or_reordered_columns_at_transform_are_refused(name, session22, fitted22):
