@@ -6,11 +6,20 @@ machine that opens it. A skops file holds data and the names of the types to
 rebuild; :func:`load` rebuilds only the types on a reviewed list
 (:data:`TRUSTED_TYPES` plus the scikit-learn and numpy types skops trusts
 itself) and refuses a file that names any other, before building anything.
+
+The file holds a small header beside the calibration: the file format's name
+and version (:data:`FORMAT_VERSION`) and the metadata. A file of a newer
+format is refused with the version of glove_estimators that wrote it; one of
+this format loads in every later version, parameters and fitted attributes
+added since taking the values that reproduce its transforms
+(``BaseCalibrator.__setstate__``).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as _dt
+import io
 import json
 import warnings
 import zipfile
@@ -20,24 +29,37 @@ import sklearn
 
 from ._version import __version__
 
-#: Our own types a deployment file may hold. Each is a calibrator whose
-#: fitted state is plain arrays, dicts and scalars (DESIGN.md section 3).
-TRUSTED_TYPES = (
+#: Our own estimators a deployment file may hold. Each is a calibrator whose
+#: fitted state is plain arrays, dicts and scalars.
+TRUSTED_ESTIMATORS = (
     "glove_estimators.calibrators._linear.LinearFlexCalibrator",
     "glove_estimators.calibrators._linear.LinearAbductionCalibrator",
     "glove_estimators.calibrators._linear.RegressionCalibrator",
     "glove_estimators.calibrators._isosurface.IsosurfaceAbductionCalibrator",
 )
+#: A calibrator's ``layout`` parameter may be a layout object: frozen dataclasses of names and numbers.
+TRUSTED_LAYOUT_TYPES = (
+    "glove_estimators.hand._layouts.GloveLayout",
+    "glove_estimators.hand._layouts.Sensor",
+)
+#: Every type of ours a deployment file may name.
+TRUSTED_TYPES = TRUSTED_ESTIMATORS + TRUSTED_LAYOUT_TYPES
 FILE_FORMAT = "glove_estimators calibration"
+#: The version of the file format :func:`save` writes, and the newest one :func:`load` reads.
 FORMAT_VERSION = 1
+
+_WRITE_AGAIN = "save it again with glove_estimators.save"
 
 
 class CalibrationFileError(ValueError):
-    """A calibration file is corrupt, truncated, of another format, or holds an untrusted type."""
+    """A calibration file is corrupt, truncated, of another format or version, or holds an untrusted type."""
 
 
 def save(pipeline, path, metadata=None) -> Path:
     """Save a fitted calibration to a skops file.
+
+    The file is read back before it is written, so that :func:`load` takes
+    every file ``save`` writes.
 
     Parameters
     ----------
@@ -53,6 +75,14 @@ def save(pipeline, path, metadata=None) -> Path:
     Returns
     -------
     pathlib.Path
+
+    Raises
+    ------
+    sklearn.exceptions.NotFittedError
+        When the calibration is not fitted.
+    TypeError
+        When it is not a calibration (a calibrator, or a Pipeline of them),
+        or the metadata is not JSON-serialisable.
 
     Examples
     --------
@@ -71,19 +101,29 @@ def save(pipeline, path, metadata=None) -> Path:
 
     from sklearn.utils.validation import check_is_fitted
 
-    check_is_fitted(pipeline)
+    problem = _not_a_calibration(pipeline)
+    if problem:
+        raise TypeError(f"save writes a fitted glove_estimators calibration, but {problem}")
+    unfitted = _unfitted_step(pipeline)
+    if unfitted is not None:
+        check_is_fitted(unfitted)  # sklearn's own NotFittedError, which says to fit it
     info = {"library_version": __version__, "sklearn_version": sklearn.__version__,
             "layout": _layout_of(pipeline), "saved_at": _dt.datetime.now(_dt.timezone.utc).isoformat()}
     info.update(metadata or {})
     try:
         json.dumps(info)
-    except TypeError as error:
+    except (TypeError, ValueError) as error:
         raise TypeError(f"metadata must be JSON-serialisable: {error}") from None
     path = Path(path)
     payload = {"format": FILE_FORMAT, "format_version": FORMAT_VERSION, "metadata": json.dumps(info),
                "estimator": pipeline}
+    data = sio.dumps(payload)
+    try:
+        _read_calibration(data, path)
+    except CalibrationFileError as error:
+        raise CalibrationFileError(f"not written, as load would refuse it: {error}") from None
     tmp = path.with_name(path.name + ".part")
-    sio.dump(payload, tmp)
+    tmp.write_bytes(data)
     tmp.replace(path)  # a crash mid-write never leaves a half file under the real name
     return path
 
@@ -104,8 +144,11 @@ def load(path, return_metadata=False):
     Raises
     ------
     CalibrationFileError
-        When the file is missing, corrupt or truncated, is not a calibration
-        file, or names an untrusted type (the message names it).
+        When the file is missing, unreadable, corrupt or truncated, is not a
+        calibration file, was written in a newer file format (the message
+        names the version to upgrade to), holds something other than a
+        fitted calibration, or names an untrusted type (the message names
+        it). It starts with the file's path.
 
     Warns
     -----
@@ -113,16 +156,29 @@ def load(path, return_metadata=False):
         When the file was written by another version of glove_estimators or
         scikit-learn.
     """
+    path = Path(path)
+    if not path.exists():
+        raise CalibrationFileError(f"{path}: no such calibration file")
+    if not path.is_file():
+        raise CalibrationFileError(f"{path}: is a directory, not a calibration file")
+    try:
+        data = path.read_bytes()
+    except OSError as error:
+        raise CalibrationFileError(f"{path}: cannot read the calibration file: {error.strerror or error}") from None
+    estimator, info = _read_calibration(data, path)
+    _warn_on_version_change(path, info)
+    return (estimator, info) if return_metadata else estimator
+
+
+def _read_calibration(data: bytes, path):
+    """The estimator and metadata of a calibration file's bytes, or a :class:`CalibrationFileError`."""
     import skops.io as sio
 
-    path = Path(path)
-    if not path.is_file():
-        raise CalibrationFileError(f"{path}: no such calibration file")
+    _check_header(_peek_header(data, path), path)  # a newer format may name types this version does not know
     try:
-        untrusted = sio.get_untrusted_types(file=path)
-    except (zipfile.BadZipFile, KeyError, json.JSONDecodeError, OSError, EOFError) as error:
-        raise CalibrationFileError(f"{path}: not a readable calibration file (corrupt or truncated?): "
-                                   f"{error}; save it again with glove_estimators.save") from None
+        untrusted = sio.get_untrusted_types(data=data)
+    except Exception as error:  # skops raises many kinds on damaged content
+        raise _damaged(path, error) from None
     refused = sorted(set(untrusted) - set(TRUSTED_TYPES))
     if refused:
         raise CalibrationFileError(
@@ -130,15 +186,147 @@ def load(path, return_metadata=False):
             f"glove_estimators calibrators and scikit-learn pipelines. If you trust the file's author, load it "
             f"with skops.io.load(path, trusted=[...]) yourself")
     try:
-        payload = sio.load(path, trusted=list(TRUSTED_TYPES))
-    except Exception as error:  # skops raises many kinds on damaged content
-        raise CalibrationFileError(f"{path}: the calibration file is damaged: {type(error).__name__}: {error}") from None
+        payload = sio.loads(data, trusted=list(TRUSTED_TYPES))
+    except Exception as error:
+        raise _damaged(path, error) from None
     if not isinstance(payload, dict) or payload.get("format") != FILE_FORMAT:
-        raise CalibrationFileError(f"{path}: a skops file, but not a glove_estimators calibration; "
-                                   f"write calibrations with glove_estimators.save")
-    info = json.loads(payload["metadata"])
-    _warn_on_version_change(path, info)
-    return (payload["estimator"], info) if return_metadata else payload["estimator"]
+        raise _foreign(path)
+    _check_header(payload, path)
+    if "estimator" not in payload:
+        raise CalibrationFileError(f"{path}: the calibration file holds no calibration; {_WRITE_AGAIN}")
+    info = _metadata(payload.get("metadata"), path)
+    estimator = payload["estimator"]
+    problem = _not_a_calibration(estimator)
+    unfitted = None if problem else _unfitted_step(estimator)
+    if unfitted is not None:
+        problem = f"its {type(unfitted).__name__} is not fitted"
+    if problem:
+        raise CalibrationFileError(f"{path}: {problem}; a calibration file holds a fitted one, written by "
+                                   f"glove_estimators.save")
+    _rebuild_layouts(estimator, path)
+    return estimator, info
+
+
+def _peek_header(data: bytes, path) -> dict:
+    """The format, version and metadata entries of a file, read as plain JSON before skops builds anything.
+
+    Empty when the file holds no such header (then the full load decides).
+    """
+    if data[:1] == b"\x80":
+        raise CalibrationFileError(f"{path}: a pickle file, not a calibration file; pickles run code when "
+                                   f"loaded, so calibrations are skops files: {_WRITE_AGAIN}")
+    try:
+        with zipfile.ZipFile(io.BytesIO(data)) as archive:
+            schema = json.loads(archive.read("schema.json"))
+    except KeyError:
+        raise CalibrationFileError(f"{path}: a zip file, but not a calibration file (it holds no schema.json); "
+                                   f"{_WRITE_AGAIN}") from None
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, EOFError, OSError, ValueError, NotImplementedError) as error:
+        what = "an empty file" if not data else f"corrupt or truncated? {type(error).__name__}: {error}"
+        raise CalibrationFileError(f"{path}: not a readable calibration file ({what}); {_WRITE_AGAIN}") from None
+    content = schema.get("content") if isinstance(schema, dict) else None
+    header = {}
+    for key in ("format", "format_version", "metadata"):
+        node = content.get(key) if isinstance(content, dict) else None
+        if isinstance(node, dict) and node.get("__loader__") == "JsonNode" and isinstance(node.get("content"), str):
+            try:
+                header[key] = json.loads(node["content"])
+            except ValueError:
+                raise _damaged(path, f"its {key} entry is not JSON") from None
+    return header
+
+
+def _check_header(header: dict, path):
+    """Refuse a file of another format, or of a format version this version cannot read."""
+    if "format" in header and header["format"] != FILE_FORMAT:
+        raise _foreign(path)
+    if "format_version" not in header:
+        if "format" in header:
+            raise _damaged(path, "it names no format version")
+        return
+    version = header["format_version"]
+    if not isinstance(version, int) or isinstance(version, bool) or version < 1:
+        raise _damaged(path, f"its format version {version!r} is not a positive whole number")
+    if version > FORMAT_VERSION:
+        try:
+            written_by = json.loads(header.get("metadata", "{}")).get("library_version")
+        except (TypeError, ValueError, AttributeError):
+            written_by = None
+        upgrade = (f"upgrade glove_estimators to >= {written_by}, which wrote it" if written_by else
+                   f"upgrade glove_estimators to a version that reads it")
+        raise CalibrationFileError(
+            f"{path}: calibration file format {version} is newer than this glove_estimators ({__version__}) reads "
+            f"(format {FORMAT_VERSION}); {upgrade} (pip install -U glove_estimators)")
+
+
+def _metadata(text, path) -> dict:
+    try:
+        info = json.loads(text)
+    except (TypeError, ValueError):
+        info = None
+    if not isinstance(info, dict):
+        raise _damaged(path, "its metadata is not a JSON object")
+    return info
+
+
+def _not_a_calibration(estimator) -> str | None:
+    """Why ``estimator`` is not a calibration (a calibrator, or a Pipeline of them), or None."""
+    from sklearn.pipeline import Pipeline
+
+    from .calibrators._base import BaseCalibrator
+    from .utils._steps import pipeline_steps
+
+    def described(obj):
+        kind = type(obj)
+        return f"a {kind.__module__.split('.')[0]} {kind.__name__}"
+
+    if not isinstance(estimator, (BaseCalibrator, Pipeline)):
+        return f"it holds {described(estimator)}, not a glove_estimators calibrator or a Pipeline of them"
+    steps = pipeline_steps(estimator)
+    if not steps:
+        return "it holds a Pipeline whose every step is 'passthrough'"
+    foreign = next((step for step in steps if not isinstance(step, BaseCalibrator)), None)
+    if foreign is not None:
+        return f"its Pipeline holds {described(foreign)}, which is not a glove_estimators calibrator"
+    return None
+
+
+def _unfitted_step(estimator):
+    """The first step of a calibration that is not fitted, or None."""
+    from sklearn.exceptions import NotFittedError
+    from sklearn.utils.validation import check_is_fitted
+
+    from .utils._steps import pipeline_steps
+
+    for step in pipeline_steps(estimator):
+        try:
+            check_is_fitted(step)
+        except NotFittedError:
+            return step
+    return None
+
+
+def _rebuild_layouts(estimator, path):
+    """Build each layout parameter again through its constructor, which checks it."""
+    from .hand._layouts import GloveLayout
+    from .utils._steps import pipeline_steps
+
+    for step in pipeline_steps(estimator):
+        if isinstance(step.layout, GloveLayout):
+            try:
+                step.layout = dataclasses.replace(step.layout)
+            except Exception as error:
+                raise _damaged(path, f"the layout of its {type(step).__name__} is invalid: {error}") from None
+
+
+def _damaged(path, error) -> CalibrationFileError:
+    what = f"{type(error).__name__}: {error}" if isinstance(error, BaseException) else error
+    return CalibrationFileError(f"{path}: the calibration file is damaged ({what}); {_WRITE_AGAIN}")
+
+
+def _foreign(path) -> CalibrationFileError:
+    return CalibrationFileError(f"{path}: a skops file, but not a glove_estimators calibration; "
+                                f"write calibrations with glove_estimators.save")
 
 
 def _warn_on_version_change(path, info):
@@ -149,6 +337,7 @@ def _warn_on_version_change(path, info):
 
 
 def _layout_of(estimator):
-    steps = [s for _, s in getattr(estimator, "steps", [])] or [estimator]
-    layouts = {getattr(step, "layout_", None) for step in steps} - {None}
+    from .utils._steps import pipeline_steps
+
+    layouts = {getattr(step, "layout_", None) for step in pipeline_steps(estimator)} - {None}
     return layouts.pop() if len(layouts) == 1 else None

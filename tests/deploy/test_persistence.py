@@ -10,7 +10,7 @@ import pytest
 import skops.io as sio
 
 from glove_estimators import CalibrationFileError, comparison_pipelines, load, save, simulate_session
-from glove_estimators._persistence import TRUSTED_TYPES
+from glove_estimators._persistence import TRUSTED_ESTIMATORS
 from glove_estimators.utils import all_estimators
 
 
@@ -47,7 +47,7 @@ def test_plain_pickle_also_round_trips(session, fitted):
 
 def test_trusted_list_covers_every_estimator_of_the_package():
     names = {f"{cls.__module__}.{cls.__name__}" for _, cls in all_estimators()}
-    assert names == set(TRUSTED_TYPES)
+    assert names == set(TRUSTED_ESTIMATORS)
 
 
 def test_an_untrusted_type_is_refused_by_name(tmp_path):
