@@ -21,6 +21,12 @@ from ..protocol._labels import LabelError, check_labels, has_labels
 GENERIC_SENSOR = {"flex": ("index_mpj", 1), "abduction": ("middle_index_abduction", -1), "all": ("index_mpj", 1)}
 
 
+#: Up to this many rows, the readings are checked in Python floats (a live stream's frames).
+_CHECK_IN_PYTHON_UP_TO_ROWS = 4
+#: The largest finite float64: a reading beyond it is inf.
+_LARGEST = float(np.finfo(np.float64).max)
+
+
 class CalibrationError(ValueError):
     """The recording cannot calibrate a sensor; the message says which posture to record again."""
 
@@ -125,8 +131,8 @@ class BaseCalibrator(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
         names = getattr(self, "feature_names_in_", None)
         layout = self._resolve_layout(None if names is None else [str(n) for n in names], X.shape[1])
         counted = np.array([c.position for c in owned], dtype=np.intp)
-        read = np.union1d(counted, self._neighbour_positions(owned, X.shape[1])).astype(np.intp)
-        return self._check_readings(X, counted, read, layout, index), labels, owned
+        also_read = self._neighbour_positions(owned, X.shape[1])
+        return self._check_readings(X, counted, also_read, layout, index), labels, owned
 
     def _validate_X(self, X):
         """Validate X for a fitted calibrator (``reset=False``) and check the readings it reads."""
@@ -138,35 +144,45 @@ class BaseCalibrator(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
         """Columns read, beside the owned ones, to convert them (the isosurface's flex neighbours)."""
         return np.empty(0, dtype=np.intp)
 
-    def _read_positions(self):
-        """The fitted columns transform reads: the owned ones, and any neighbours."""
-        return self.columns_
+    def _fitted_neighbour_positions(self):
+        """:meth:`_neighbour_positions` of the fitted calibrator."""
+        return np.empty(0, dtype=np.intp)
 
     def _check_fitted_readings(self, X, index=None):
         """:meth:`_check_readings` with the fitted columns and layout."""
         layout = self.layout if isinstance(self.layout, GloveLayout) else LAYOUTS.get(self.layout_)
-        return self._check_readings(X, self.columns_, self._read_positions(), layout, index)
+        return self._check_readings(X, self.columns_, self._fitted_neighbour_positions(), layout, index)
 
-    def _check_readings(self, X, counted, read, layout, index):
-        """Refuse NaN and inf in the ``read`` columns, and counts outside the layout's range in ``counted``.
+    def _check_readings(self, X, counted, also_read, layout, index):
+        """Refuse NaN and inf in the columns read, and counts outside the layout's range in ``counted``.
 
-        Only the columns a calibrator reads are checked: the others pass
-        through, so an earlier pipeline step may have made them NaN (an
-        isosurface with ``out_of_domain="nan"``) or degrees. ``counted`` are
-        the raw-count columns it converts. With ``out_of_range="clip"`` a copy
-        with those counts clipped is returned, and a warning counts them.
+        ``counted`` are the raw-count columns the calibrator converts,
+        ``also_read`` the columns it reads besides. The other columns pass
+        through unchecked, as an earlier pipeline step may have made them NaN
+        (an isosurface with ``out_of_domain="nan"``) or degrees. With
+        ``out_of_range="clip"`` a copy with the counts clipped is returned,
+        and a warning counts them. Without a layout only finiteness is checked.
         """
+        low, high = layout.count_range if layout is not None else (-_LARGEST, _LARGEST)
+        if X.shape[0] <= _CHECK_IN_PYTHON_UP_TO_ROWS:  # a live frame: Python floats beat numpy's per-call cost
+            rows, counted_list, also_list = X.tolist(), counted.tolist(), also_read.tolist()
+            if (all(low <= row[j] <= high for row in rows for j in counted_list)
+                    and all(-_LARGEST <= row[j] <= _LARGEST for row in rows for j in also_list)):
+                return X
+        else:
+            counts = X[:, counted]
+            if (counts.min() >= low and counts.max() <= high  # False for NaN
+                    and (not len(also_read) or np.isfinite(X[:, also_read].sum()))):
+                return X
         names = getattr(self, "feature_names_in_", None)
-        block = X if len(read) == X.shape[1] else X[:, read]
-        if block.size and not np.isfinite(block.sum()):  # one pass: a NaN or inf makes the sum non-finite
-            _refuse_non_finite(block, names, index, read)
-        if layout is None or not len(counted) or not X.shape[0]:
-            return X  # no known glove, no known range
-        low, high = layout.count_range
+        read = np.concatenate([counted, also_read])
+        _refuse_non_finite(X[:, read], names, index, read)
+        if layout is None:
+            return X  # only a sum overflowed
         counts = X[:, counted]
-        if counts.min() >= low and counts.max() <= high:
-            return X
         outside = (counts < low) | (counts > high)
+        if not outside.any():
+            return X
         row, k = np.argwhere(outside)[0]
         where = {"column": _column_label(names, counted[k]), "index": _index_label(index, row),
                  "layout": layout.name, "low": low, "high": high, "n_outside": int(outside.sum())}
@@ -331,7 +347,7 @@ def _same_label(a, b) -> bool:
 
 def _refuse_non_finite(block, names, index, positions):
     """Name the column and row of the first NaN or inf, which sklearn's own message does not."""
-    bad = ~np.isfinite(block)  # the sum may also have overflowed: look properly
+    bad = ~np.isfinite(block)
     if bad.any():
         row, k = np.argwhere(bad)[0]
         raise ReadingError(

@@ -227,8 +227,8 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
     def _neighbour_positions(self, owned, n_features):
         return np.array([self._neighbours(col, n_features)[:2] for col in owned], dtype=np.intp).ravel()
 
-    def _read_positions(self):
-        return np.union1d(self.columns_, self.neighbour_columns_.ravel())
+    def _fitted_neighbour_positions(self):
+        return self.neighbour_columns_.ravel()
 
     def _column_name(self, position):
         names = getattr(self, "feature_names_in_", None)

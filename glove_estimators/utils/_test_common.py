@@ -9,7 +9,8 @@ motions refuses sklearn's random numeric ``y``.
 from __future__ import annotations
 
 #: Every calibrator owns column 0 of sklearn's random test data, so the checks
-#: exercise a real conversion and not a pure pass-through.
+#: exercise a real conversion and not a pure pass-through. That data matches no
+#: glove layout, so no count range applies to it (only NaN and inf are refused).
 TEST_PARAMS = {
     "LinearFlexCalibrator": {"sensors": [0]},
     "LinearAbductionCalibrator": {"sensors": [0]},

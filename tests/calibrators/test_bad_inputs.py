@@ -142,6 +142,31 @@ def test_the_live_fast_path_refuses_what_transform_refuses(session):
         live.transform_frame(frame)
 
 
+FRAME_FAULTS = [(name, bad, expected) for name in ("LinearFlexCalibrator", "IsosurfaceAbductionCalibrator")
+                for bad, expected in [(np.nan, "NaN or inf in column 'index_mpj'"), (np.inf, "NaN or inf"),
+                                      (-np.inf, "NaN or inf"), (255.0, "'index_mpj' reads 255 at")]
+                if not (name == "IsosurfaceAbductionCalibrator" and bad == 255.0)]  # a neighbour, not converted
+
+
+@pytest.mark.parametrize("n_rows", [1, 4, 5, 300])  # a live frame is checked in Python floats, longer X in numpy
+@pytest.mark.parametrize("name, bad, expected", FRAME_FAULTS)
+def test_few_and_many_rows_are_checked_alike(session, fitted, name, n_rows, bad, expected):
+    X, _ = session
+    frame = with_count(X.iloc[:n_rows], n_rows - 1, "index_mpj", bad)
+    with pytest.raises(ReadingError, match=rf"{expected}.*row {n_rows - 1}\b"):
+        fitted[name].transform(frame)
+    assert_array_equal(fitted[name].transform(X.iloc[:n_rows]), fitted[name].transform(X)[:n_rows])
+
+
+@pytest.mark.parametrize("n_rows", [1, 50])
+def test_without_a_layout_inf_is_still_refused(n_rows):
+    X = np.random.default_rng(1).uniform(0, 200, (n_rows, 4))
+    calibrator = LinearFlexCalibrator(sensors=[0]).fit(np.random.default_rng(2).uniform(0, 200, (60, 4)))
+    X[-1, 0] = np.inf
+    with pytest.raises(ReadingError, match=f"NaN or inf in column 0 .first at row {n_rows - 1}"):
+        calibrator.transform(X)
+
+
 def test_a_reading_error_survives_pickling_and_shifts_its_row():
     error = ReadingError("column {column} is bad at row {row}", 3, {"column": "'a'"})
     again = pickle.loads(pickle.dumps(error))
