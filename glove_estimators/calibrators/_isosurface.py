@@ -53,10 +53,11 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
        rectangle of the two flex readings.
 
     A few spikes in the trajectories (a glitch of the glove or its cable) are
-    left out before step 1: a sample further outside
-    the robust extent of the trajectory (its 1% and 99% quantiles) than a
-    quarter of that extent sets neither the surface nor the LUT's domain.
-    ``surfaces_`` counts them per trajectory.
+    left out before step 1: a sample further outside the robust extent of
+    its trajectory (the 1% and 99% quantiles) than a quarter of that extent
+    sets neither the surface nor the LUT's domain, which therefore come from
+    robust quantiles and not from the raw minimum and maximum. ``surfaces_``
+    counts them per trajectory.
 
     The gain comes from the ``spread`` posture (zero flexion, maximal spread,
     a known nominal angle).

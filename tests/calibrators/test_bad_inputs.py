@@ -338,3 +338,20 @@ def test_a_state_without_a_newer_parameter_gets_its_default(session, fitted, nam
         old.__setstate__(state)
     assert old.get_params()["out_of_range"] == "raise"
     assert_array_equal(old.transform(X), fitted[name].transform(X))
+
+
+class _WithANewerAttribute(LinearFlexCalibrator):
+    """A calibrator of a later version, which stores one more fitted attribute."""
+
+    _fitted_attribute_defaults = {"gain_scale_": 1.0}
+
+
+def test_a_fitted_state_without_a_newer_attribute_gets_its_old_behaviour(session, fitted):
+    X, _ = session
+    state = copy.deepcopy(fitted["LinearFlexCalibrator"].__getstate__())
+    newer = _WithANewerAttribute.__new__(_WithANewerAttribute)
+    newer.__setstate__(state)
+    assert newer.gain_scale_ == 1.0
+    unfitted = _WithANewerAttribute.__new__(_WithANewerAttribute)
+    unfitted.__setstate__(copy.deepcopy(LinearFlexCalibrator().__getstate__()))
+    assert not hasattr(unfitted, "gain_scale_")  # an unfitted estimator gets no fitted attribute
