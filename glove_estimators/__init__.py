@@ -18,9 +18,11 @@ _EXPORTS = {
     # calibrators
     "CalibrationError": "calibrators",
     "CalibrationWarning": "calibrators",
+    "CountRangeWarning": "calibrators",
     "IsosurfaceAbductionCalibrator": "calibrators",
     "LinearAbductionCalibrator": "calibrators",
     "LinearFlexCalibrator": "calibrators",
+    "ReadingError": "calibrators",
     "RegressionCalibrator": "calibrators",
     "comparison_pipelines": "calibrators",
     "make_calibration_pipeline": "calibrators",

@@ -115,12 +115,14 @@ class _TwoPointCalibrator(_LinearCalibrator):
         "on_unmoved": [_ON_UNMOVED],
     }
 
-    def __init__(self, sensors=None, layout="auto", limits=None, quantile=0.01, on_unmoved="warn"):
+    def __init__(self, sensors=None, layout="auto", limits=None, quantile=0.01, on_unmoved="warn",
+                 out_of_range="raise"):
         self.sensors = sensors
         self.layout = layout
         self.limits = limits
         self.quantile = quantile
         self.on_unmoved = on_unmoved
+        self.out_of_range = out_of_range
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y=None):
@@ -148,11 +150,9 @@ class _TwoPointCalibrator(_LinearCalibrator):
             Once, naming every sensor whose readings could not set a line
             (with ``on_unmoved="warn"``).
         """
-        X = self._validate_X(X, reset=True)
-        labels = self._validate_y(y, X.shape[0])
+        X, labels, owned = self._validate_fit_data(X, y)
         if X.shape[0] < 2:
             raise ValueError(f"{type(self).__name__} needs more than 1 sample to find two points, got 1 sample")
-        owned = self._owned_columns(X.shape[1])
         if labels is not None:
             for posture in motions_used_by(type(self).__name__, needed_only=True):
                 if not select(labels, posture).any():
@@ -290,6 +290,16 @@ class LinearFlexCalibrator(_TwoPointCalibrator):
         falls back to the layout's default gain through its median reading
         and warns once per fit; ``"raise"`` refuses the fit with a
         :class:`CalibrationError` saying which protocol step to record.
+    out_of_range : {"raise", "clip"}, default="raise"
+        What a reading outside the layout's count range (a spike of 300 or 0
+        on an 8-bit glove) does in ``fit`` and ``transform``: ``"raise"``
+        refuses it with a :class:`~glove_estimators.calibrators.ReadingError`
+        naming the column, the row and the range; ``"clip"`` clips it to the
+        range and emits a
+        :class:`~glove_estimators.calibrators.CountRangeWarning` that counts
+        the clipped readings. Only the columns it converts are checked.
+        Without a known layout (an unnamed array whose width is no glove's),
+        no reading is out of range.
 
     Attributes
     ----------
@@ -353,6 +363,9 @@ class LinearAbductionCalibrator(_TwoPointCalibrator):
         Quantile of the robust extremes.
     on_unmoved : {"warn", "raise"}, default="warn"
         As in :class:`LinearFlexCalibrator`.
+    out_of_range : {"raise", "clip"}, default="raise"
+        Readings outside the layout's count range, as in
+        :class:`LinearFlexCalibrator`.
 
     Attributes
     ----------
@@ -456,13 +469,14 @@ class RegressionCalibrator(_LinearCalibrator):
     }
 
     def __init__(self, sensors=None, layout="auto", limits=None, quantile=0.01, weighting="sample",
-                 on_unmoved="warn"):
+                 on_unmoved="warn", out_of_range="raise"):
         self.sensors = sensors
         self.layout = layout
         self.limits = limits
         self.quantile = quantile
         self.weighting = weighting
         self.on_unmoved = on_unmoved
+        self.out_of_range = out_of_range
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y):
@@ -479,9 +493,7 @@ class RegressionCalibrator(_LinearCalibrator):
         -------
         self
         """
-        X = self._validate_X(X, reset=True)
-        labels = self._validate_y(y, X.shape[0])
-        owned = self._owned_columns(X.shape[1])
+        X, labels, owned = self._validate_fit_data(X, y)
         layout = self._fit_layout(X.shape[1])
         lines, self.n_points_, self.points_, unmoved = [], {}, {}, []
         motion_weights = _equal_motion_weights(labels) if self.weighting == "motion" else None

@@ -13,10 +13,11 @@ import pandas as pd
 from sklearn.model_selection import GridSearchCV, cross_val_score
 
 from .._persistence import load, save
-from ..calibrators import BaseCalibrator, comparison_pipelines, rezero, transform_in_chunks
+from ..calibrators import comparison_pipelines, rezero, transform_in_chunks
 from ..evaluation import RepetitionSplit, get_scorer
 from ..hand._layouts import layout_for_columns
 from ..recordings import WEDGE_MOTIONS, RecordingError, read_recording
+from .._pipeline import pipeline_steps
 from ._progress import ProgressBar
 
 #: The score the CLI reports and grid-searches on: the paper's headline figure.
@@ -106,7 +107,7 @@ def command_fit(args):
 
 def command_apply(args):
     output = check_output_file(args.output)
-    pipeline = load_calibration(args.calibration)
+    pipeline = load(args.calibration)
     X = read_counts(args.recording)
     with ProgressBar(len(X), "calibrating") as bar:
         angles = transform_in_chunks(pipeline, X, chunk_rows=args.chunk, progress=bar.update)
@@ -119,7 +120,7 @@ def command_apply(args):
 
 def command_rezero(args):
     output = check_output_file(args.output or args.calibration, "-o" if args.output else "the calibration file")
-    pipeline, info = load_calibration(args.calibration, return_metadata=True)
+    pipeline, info = load(args.calibration, return_metadata=True)
     flat = read_counts(args.flat)
     updated, drift = rezero(pipeline, flat)
     print("offset drift since the calibration (counts for raw sensors, and degrees):")
@@ -189,22 +190,6 @@ def _probe_folder(folder, what):
 
 
 # --- inputs -----------------------------------------------------------------------------------------------------
-
-
-def calibration_steps(pipeline):
-    """The steps of a pipeline, or the estimator itself; ``"passthrough"`` and None steps left out."""
-    steps = [step for _, step in getattr(pipeline, "steps", [])] or [pipeline]
-    return [step for step in steps if step is not None and not isinstance(step, str)]
-
-
-def load_calibration(path, return_metadata=False):
-    """:func:`~glove_estimators.load`, refusing a file whose estimator is not made of glove calibrators."""
-    pipeline, info = load(path, return_metadata=True)
-    foreign = [type(step).__name__ for step in calibration_steps(pipeline) if not isinstance(step, BaseCalibrator)]
-    if foreign or not calibration_steps(pipeline):
-        raise CommandError(f"{path}: holds a {', '.join(foreign) or type(pipeline).__name__}, not a glove "
-                           f"calibration; fit one with 'glove-calibrate fit'")
-    return (pipeline, info) if return_metadata else pipeline
 
 
 def read_recording_file(path):

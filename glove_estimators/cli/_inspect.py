@@ -15,10 +15,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .._persistence import load
 from ..hand._layouts import get_layout, layout_for_columns
 from ..recordings import LABEL_COLUMNS, VendorLogError, read_vendor_log
+from .._pipeline import pipeline_steps
 from ._commands import (
-    CommandError, calibration_steps, load_calibration, looks_like_vendor_log, read_counts_csv, read_recording_file,
+    CommandError, looks_like_vendor_log, read_counts_csv, read_recording_file,
 )
 
 #: What inspect reads, for the message that refuses anything else.
@@ -86,8 +88,8 @@ def _header_names_sensors(head: bytes) -> bool:
 
 
 def describe_calibration(path):
-    pipeline, info = load_calibration(path, return_metadata=True)
-    steps = calibration_steps(pipeline)
+    pipeline, info = load(path, return_metadata=True)
+    steps = pipeline_steps(pipeline)
     lines = [_field("file", path), _field("kind", "calibration file (skops)"),
              _field("method", info.get("method", ", ".join(type(s).__name__ for s in steps))),
              _field("steps", " -> ".join(type(s).__name__ for s in steps)),

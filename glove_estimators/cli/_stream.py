@@ -7,8 +7,9 @@ import sys
 
 import numpy as np
 
+from .._persistence import load
 from ..io import MotionStep, stream_calibrated
-from ._commands import CommandError, check_output_file, load_calibration, log
+from ._commands import CommandError, check_output_file, log
 from ._record import open_glove
 
 
@@ -74,7 +75,7 @@ class TextSink:
 
 def command_stream(args):
     output = check_output_file(args.output) if args.output else None
-    pipeline = load_calibration(args.calibration)
+    pipeline = load(args.calibration)
     if args.udp:
         sink = UdpSink(*args.udp)
     elif output:
