@@ -13,6 +13,13 @@ from ._cyberglove import (
     encode_timestamps, parse_cyberglove_stream, period_command, period_seconds, period_words,
     query_command, record_length, status_byte, status_command, timestamp_command,
 )
+from ._cyberglove3 import (
+    ENABLE_USB_STREAMING, FRAME_LENGTH as CYBERGLOVE3_FRAME_LENGTH, START_USB_STREAMING,
+    STOP_USB_STREAMING, SYNC as CYBERGLOVE3_SYNC, TIMESTAMP_DTYPE as CYBERGLOVE3_TIMESTAMP_DTYPE,
+    USB_CLOSE_COMMANDS, CyberGlove3Counters, CyberGlove3Parser, decode_cyberglove3_timestamps,
+    encode_cyberglove3_frames, encode_cyberglove3_timestamps, filter_command, parse_cyberglove3_stream,
+    sample_period_command, sample_rate_command, transmit_info_command, usb_open_commands,
+)
 from ._dg5 import (
     BAUDRATE as DG5_BAUDRATE,
     INFO_LENGTH, PACKET_LENGTH, DG5Parser, Info, encode_info, encode_packets, parse_dg5_stream,
@@ -26,6 +33,11 @@ __all__ = [
     "decode_timestamps", "encode_echo", "encode_error", "encode_query_reply", "encode_records",
     "encode_timestamps", "parse_cyberglove_stream", "period_command", "period_seconds", "period_words",
     "query_command", "record_length", "status_byte", "status_command", "timestamp_command",
+    "ENABLE_USB_STREAMING", "CYBERGLOVE3_FRAME_LENGTH", "START_USB_STREAMING", "STOP_USB_STREAMING",
+    "CYBERGLOVE3_SYNC", "CYBERGLOVE3_TIMESTAMP_DTYPE", "USB_CLOSE_COMMANDS", "CyberGlove3Counters",
+    "CyberGlove3Parser", "decode_cyberglove3_timestamps", "encode_cyberglove3_frames",
+    "encode_cyberglove3_timestamps", "filter_command", "parse_cyberglove3_stream", "sample_period_command",
+    "sample_rate_command", "transmit_info_command", "usb_open_commands",
     "DG5_BAUDRATE", "INFO_LENGTH", "PACKET_LENGTH", "DG5Parser", "Info", "encode_info",
     "encode_packets", "parse_dg5_stream",
     "Frames", "ParserCounters", "StreamExtras",

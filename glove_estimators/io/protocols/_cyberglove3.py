@@ -1,0 +1,496 @@
+"""CyberGlove III over USB, 16-bit streaming: a sans-I/O parser and the encoders of both ends.
+
+The only source for this framing is a public driver, shadow-robot's
+``sr_teleop_devices`` (``cyberglove/src/serial_glove.cpp``); no vendor manual
+was at hand. What it shows:
+
+- Host to glove: ``1eu`` enables USB streaming, then ``1S`` starts the
+  stream; the driver reads no reply to either. It stops the glove with the
+  two characters ``^c``. Other commands: ``t <period> <multiplier>\\r``
+  (``t 1152 1`` for 100 Hz, ``t 1152 0`` the fastest), ``u 1\\r``/``u 0\\r``
+  (transmit info) and ``F`` + one byte (filter on/off).
+- Glove to host, per frame: ``0x0D 0x0A 0x00``, 13 ASCII timestamp bytes
+  ``HH:MM:SS:ss:n``, ``S``, then 22 sensor values, each a big-endian 16-bit
+  word holding a 12-bit count. No terminator, no checksum.
+- Quirks the driver tolerates: a stray ``1S`` or ``e1S`` between the sync
+  bytes and the timestamp; it restarts its timestamp count after any ``S``.
+- The driver rejects a value above 0x0FFF and treats 0 as a sensor error.
+
+Unconfirmed, and fixed here (the encoder and the emulator follow):
+
+- Whether ``HH:MM:SS`` is the time of day or time since power-on: hours are
+  read as two digits, 00..99, and not checked against 23.
+- What ``ss`` counts from: the driver says 1..30 at 30 Hz, which cannot hold
+  at 100 Hz in two digits. Any two digits are accepted; the encoder numbers
+  the samples of a second from 0.
+- What ``n`` means beyond "the multiplier index" (0..m-1 for multiplier m).
+- Which stop the glove needs, ``^c`` or the CyberGlove II's byte 0x03: send
+  both (:data:`USB_CLOSE_COMMANDS`).
+- Which stray bytes may come before the timestamp: the parser accepts at most
+  13 printable ASCII bytes ending in ``S`` (the observed ``1S`` and ``e1S``).
+- Whether the commands draw replies: the parser expects none and drops
+  anything that is not a frame.
+
+What the framing can and cannot detect. A frame has no terminator, so its
+44 value bytes cannot tell a frame cut short by a lost byte from a whole
+one: the next frame's first byte would be read as the last value byte. The
+parser therefore confirms each frame by the sync that starts the next one,
+exactly 61 bytes after its own, and hands a frame out only then: one frame
+of latency. Because the sync ``0D 0A 00`` never overlaps a shifted copy of
+itself, a frame with one byte inserted, dropped or duplicated is never
+confirmed. The last frame of a stream has no next sync, and is dropped at
+the end of the stream unless the parser is told the stream ended cleanly
+(``clean_end``). A value changed into another value of 1..4095 cannot be
+detected; 0 and values above 0x0FFF are counted as sensor errors.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._cyberglove import STOP_STREAMING as _BYTE_STOP, period_words
+from ._framing import Frames, ParserCounters, RecordParser, StreamExtras, _Step, parse_all
+
+#: Bytes that start every frame.
+SYNC = b"\r\n\x00"
+#: Sensor values per frame.
+N_SENSORS = 22
+#: The largest count a 12-bit value can hold; 0 marks a sensor error.
+MAX_COUNT = 0x0FFF
+TIMESTAMP_LENGTH = 13
+#: Bytes per frame without stray bytes: sync, timestamp, ``S``, 22 words.
+FRAME_LENGTH = len(SYNC) + TIMESTAMP_LENGTH + 1 + 2 * N_SENSORS
+#: Most stray bytes accepted between the sync and the timestamp (one timestamp count of the driver).
+MAX_STRAY = TIMESTAMP_LENGTH
+#: A parsed timestamp: seconds from ``HH:MM:SS``, the sample ``ss`` within the second, the multiplier index ``n``.
+TIMESTAMP_DTYPE = np.dtype([("seconds", np.int32), ("sample", np.uint8), ("multiplier", np.uint8)])
+
+#: Host command: enable USB streaming.
+ENABLE_USB_STREAMING = b"1eu"
+#: Host command: start the stream.
+START_USB_STREAMING = b"1S"
+#: Host command: stop the stream, as the driver sends it (two characters, not ^C).
+STOP_USB_STREAMING = b"^c"
+#: What to send on close: the driver's ``^c`` and the CyberGlove II's 0x03 (which one the glove needs is unconfirmed).
+USB_CLOSE_COMMANDS = STOP_USB_STREAMING + _BYTE_STOP
+
+_HEADER = ord("S")
+_COLON = ord(":")
+_DIGIT_COLUMNS = np.array([0, 1, 3, 4, 6, 7, 9, 10, 12])
+_COLON_COLUMNS = np.array([2, 5, 8, 11])
+# The parser's rows run from a timestamp to the next frame's sync, which confirms them.
+_TIMESTAMP = slice(0, TIMESTAMP_LENGTH)
+_HEADER_COLUMN = TIMESTAMP_LENGTH
+_BODY_LENGTH = FRAME_LENGTH - len(SYNC)
+_HIGH_BYTES = slice(_HEADER_COLUMN + 1, _BODY_LENGTH, 2)
+_LOW_BYTES = slice(_HEADER_COLUMN + 2, _BODY_LENGTH, 2)
+_CONFIRMING_SYNC = slice(_BODY_LENGTH, FRAME_LENGTH)
+_SYNC_ROW = np.frombuffer(SYNC, np.uint8)
+
+
+def _stray_ok(stray: bytes) -> bool:
+    """Whether bytes between the sync and the timestamp are a tolerated quirk like ``1S``."""
+    return not stray or (len(stray) <= MAX_STRAY and stray[-1] == _HEADER
+                         and all(0x20 <= byte <= 0x7E for byte in stray))
+
+
+# ------------------------------------------------------------ timestamps
+def encode_cyberglove3_timestamps(timestamps) -> np.ndarray:
+    """Encode timestamps as rows of the 13 ASCII bytes ``HH:MM:SS:ss:n``.
+
+    Parameters
+    ----------
+    timestamps : structured array of :data:`TIMESTAMP_DTYPE`, or array-like of shape (n, 3)
+        Seconds (0..359999, so that hours fit two digits), the sample within
+        the second (0..99) and the multiplier index (0..9).
+
+    Examples
+    --------
+    >>> encode_cyberglove3_timestamps([[3723, 7, 0]]).tobytes()
+    b'01:02:03:07:0'
+    """
+    seconds, sample, multiplier = _timestamp_columns(timestamps)
+    for name, values, top in (("seconds", seconds, 100 * 3600 - 1), ("sample", sample, 99),
+                              ("multiplier", multiplier, 9)):
+        if values.size and (values.min() < 0 or values.max() > top):
+            raise ValueError(f"a CyberGlove III timestamp's {name} must be in 0..{top}, "
+                             f"got values from {values.min()} to {values.max()}")
+    fields = [seconds // 3600, seconds // 60 % 60, seconds % 60, sample]
+    digits = np.column_stack([np.column_stack([f // 10, f % 10]) for f in fields] + [multiplier]) + ord("0")
+    text = np.full((len(seconds), TIMESTAMP_LENGTH), _COLON, np.uint8)
+    text[:, _DIGIT_COLUMNS] = digits
+    return text
+
+
+def decode_cyberglove3_timestamps(field: np.ndarray) -> np.ndarray:
+    """Decode rows of the 13 timestamp bytes into a :data:`TIMESTAMP_DTYPE` array.
+
+    Examples
+    --------
+    >>> stamp = decode_cyberglove3_timestamps(np.frombuffer(b"23:59:59:99:2", np.uint8)[None])
+    >>> int(stamp["seconds"][0]), int(stamp["sample"][0]), int(stamp["multiplier"][0])
+    (86399, 99, 2)
+    """
+    digits = np.asarray(field, np.uint8)[:, _DIGIT_COLUMNS].astype(np.int32) - ord("0")
+    pairs = digits[:, 0:8:2] * 10 + digits[:, 1:8:2]
+    stamps = np.empty(len(digits), TIMESTAMP_DTYPE)
+    stamps["seconds"] = pairs[:, 0] * 3600 + pairs[:, 1] * 60 + pairs[:, 2]
+    stamps["sample"] = pairs[:, 3]
+    stamps["multiplier"] = digits[:, 8]
+    return stamps
+
+
+def _timestamp_columns(timestamps):
+    stamps = np.asarray(timestamps)
+    if stamps.dtype.names:
+        return tuple(stamps[name].astype(np.int64).reshape(-1) for name in TIMESTAMP_DTYPE.names)
+    stamps = stamps.astype(np.int64).reshape(-1, 3) if stamps.size else np.empty((0, 3), np.int64)
+    return stamps[:, 0], stamps[:, 1], stamps[:, 2]
+
+
+# ------------------------------------------------------------ glove side
+def encode_cyberglove3_frames(counts, timestamps=None, *, rate_hz: int = 100, stray: bytes = b"") -> bytes:
+    """Encode rows of 22 counts as back-to-back CyberGlove III USB frames.
+
+    Parameters
+    ----------
+    counts : array-like of shape (n_frames, 22) or (22,)
+        12-bit counts in 1..4095 (0 marks a sensor error on the wire).
+    timestamps : structured array or array-like of shape (n_frames, 3), optional
+        See :func:`encode_cyberglove3_timestamps`. By default frame ``i`` is
+        stamped ``i // rate_hz`` seconds, sample ``i % rate_hz``, multiplier 0.
+    rate_hz : int, default=100
+        Frames per second for the default timestamps (at most 100).
+    stray : bytes, default=b""
+        Bytes every frame carries between its sync and its timestamp, like
+        the glove's ``1S`` quirk: at most 13 printable ASCII bytes ending in ``S``.
+
+    Returns
+    -------
+    bytes
+
+    Examples
+    --------
+    >>> frame = encode_cyberglove3_frames(np.arange(1, 23), [[61, 5, 0]])
+    >>> len(frame), frame[:21]
+    (61, b'\\r\\n\\x0000:01:01:05:0S\\x00\\x01\\x00\\x02')
+    >>> len(encode_cyberglove3_frames(np.full((2, 22), 4095), stray=b"e1S"))
+    128
+    """
+    counts = np.asarray(counts)
+    counts = counts.reshape(1, -1) if counts.ndim == 1 else counts
+    if counts.ndim != 2 or counts.shape[1] != N_SENSORS:
+        raise ValueError(f"a CyberGlove III frame holds {N_SENSORS} values, got shape {counts.shape}")
+    if counts.size and (not np.all(counts == np.round(counts)) or counts.min() < 1 or counts.max() > MAX_COUNT):
+        raise ValueError(f"CyberGlove III counts must be integers in 1..{MAX_COUNT} (0 is a sensor error); "
+                         f"got values from {counts.min()} to {counts.max()}")
+    if not _stray_ok(bytes(stray)):
+        raise ValueError(f"stray bytes must be at most {MAX_STRAY} printable ASCII bytes ending in b'S', "
+                         f"got {stray!r}")
+    n_frames = len(counts)
+    if timestamps is None:
+        if not 1 <= rate_hz <= 100:
+            raise ValueError(f"rate_hz must be in 1..100 for the two-digit sample field, got {rate_hz}")
+        index = np.arange(n_frames)
+        timestamps = np.column_stack([index // rate_hz, index % rate_hz, np.zeros(n_frames, np.int64)])
+    text = encode_cyberglove3_timestamps(timestamps)
+    if len(text) != n_frames:
+        raise ValueError(f"got {len(text)} timestamps for {n_frames} frames")
+    values = counts.astype(">u2").view(np.uint8).reshape(n_frames, 2 * N_SENSORS)
+    lead = np.frombuffer(SYNC + bytes(stray), np.uint8)
+    return np.hstack([np.tile(lead, (n_frames, 1)), text, np.full((n_frames, 1), _HEADER, np.uint8),
+                      values]).tobytes()
+
+
+def record_survives(record: bytes, faulted: bytes) -> bool:
+    """Whether a framing fault left the frame ``record`` readable on its own.
+
+    It is, when the faulted bytes still hold its sync, then stray bytes the
+    parser tolerates (none, or up to 13 printable ASCII bytes ending in
+    ``S``), then its timestamp, ``S`` and values, untouched; or when a copy of
+    its first byte (``0x0D``) stands before it. The parser hands the frame out
+    only if the next frame's sync confirms it too, so a fault that breaks a
+    frame's sync also loses the frame before it.
+
+    Examples
+    --------
+    >>> frame = encode_cyberglove3_frames([100] * 22)
+    >>> record_survives(frame, frame[:3] + b"S" + frame[3:]), record_survives(frame, frame[:-1])
+    (True, False)
+    """
+    body = record[-_BODY_LENGTH:]
+    if faulted == record[:1] + record:
+        return True
+    return (faulted.startswith(SYNC) and faulted.endswith(body)
+            and _stray_ok(faulted[len(SYNC):len(faulted) - len(body)]))
+
+
+# ------------------------------------------------------------- host side
+def usb_open_commands(interrupt_first: bool = False) -> bytes:
+    """What the host writes to start a CyberGlove III streaming over USB: ``1eu`` then ``1S``.
+
+    Parameters
+    ----------
+    interrupt_first : bool, default=False
+        Precede them with the byte 0x03, to stop a stream left running.
+
+    Examples
+    --------
+    >>> usb_open_commands(), usb_open_commands(interrupt_first=True)
+    (b'1eu1S', b'\\x031eu1S')
+    """
+    return (_BYTE_STOP if interrupt_first else b"") + ENABLE_USB_STREAMING + START_USB_STREAMING
+
+
+def sample_period_command(period: int, multiplier: int) -> bytes:
+    """The host's ``t`` command; the period is ``period * multiplier / 115200`` s (0 for the fastest).
+
+    Examples
+    --------
+    >>> sample_period_command(1152, 1)
+    b't 1152 1\\r'
+    """
+    for name, value in (("period", period), ("multiplier", multiplier)):
+        if int(value) != value or not 0 <= value <= 0xFFFF:
+            raise ValueError(f"the t command's {name} must be an integer in 0..65535, got {value!r}")
+    return b"t %d %d\r" % (period, multiplier)
+
+
+def sample_rate_command(rate_hz: float) -> bytes:
+    """The host's ``t`` command for a sample rate, with the CyberGlove II's period arithmetic.
+
+    Examples
+    --------
+    >>> sample_rate_command(100), sample_rate_command(45), sample_rate_command(1)
+    (b't 1152 1\\r', b't 2560 1\\r', b't 57600 2\\r')
+    """
+    return sample_period_command(*period_words(rate_hz))
+
+
+def transmit_info_command(on: bool) -> bytes:
+    """The host's ``u`` command: ``u 1\\r`` or ``u 0\\r`` (what the extra info is, is unconfirmed)."""
+    return b"u %d\r" % bool(on)
+
+
+def filter_command(on: bool) -> bytes:
+    """The host's ``F`` command: ``F`` and the byte 1 (filter on) or 0 (off)."""
+    return b"F" + bytes([bool(on)])
+
+
+# ----------------------------------------------------------------- parser
+@dataclass(frozen=True)
+class CyberGlove3Counters(ParserCounters):
+    """:class:`ParserCounters` and the frames dropped for a sensor error.
+
+    Attributes
+    ----------
+    sensor_errors : int
+        Confirmed frames dropped because a value was 0 or above 0x0FFF. Their
+        bytes count as dropped, and the frames in ``records_dropped``.
+    """
+
+    sensor_errors: int = 0
+
+
+class CyberGlove3Parser(RecordParser):
+    """Sans-I/O parser of the 16-bit USB stream of a CyberGlove III.
+
+    Feed it bytes with :meth:`receive_data`; take :class:`Frames` events from
+    :meth:`next_event` or :meth:`events`. Their ``counts`` are ``uint16``
+    12-bit counts in wire order, their ``timestamp`` a :data:`TIMESTAMP_DTYPE`
+    array (seconds, sample, multiplier), and ``status`` is None.
+
+    Parameters
+    ----------
+    clean_end : bool, default=False
+        Whether the end of the stream (``receive_data(b"")``) confirms the
+        last frame, as the next sync would. Only true when the bytes are known
+        to stop at the end of a frame; otherwise the last frame is dropped.
+
+    Attributes
+    ----------
+    record_length : int
+        61, a frame without stray bytes.
+    counters : CyberGlove3Counters
+        Byte and record accounting, as for :class:`CyberGloveParser`, and
+        ``sensor_errors``.
+
+    See Also
+    --------
+    parse_cyberglove3_stream : The batch form.
+    CyberGloveParser : The CyberGlove I/II 8-bit protocol.
+
+    Notes
+    -----
+    A frame is accepted at a sync ``0D 0A 00`` when
+
+    1. the driver's rule finds its ``S``: any ``S`` before a whole timestamp
+       restarts the count, and the stray bytes so skipped are at most 13
+       printable ASCII bytes;
+    2. the 13 bytes before that ``S`` have the form ``DD:DD:DD:DD:D`` (ASCII
+       digits and colons);
+    3. 44 value bytes follow, and then the next frame's sync (or, with
+       ``clean_end``, the end of the stream).
+
+    A frame that passes all three but holds a value of 0 or above 0x0FFF is
+    dropped and counted in ``sensor_errors``. Anything else is dropped up to
+    the next sync. Stray bytes are counted as dropped, though they cost no
+    frame.
+
+    Why no frame that was not sent gets out, under at most one framing fault
+    per frame: an inserted, dropped or duplicated byte in a frame moves the
+    next sync by one byte, and ``0D 0A 00`` does not match itself moved by
+    one, so rule 3 fails. A sync found inside the values cannot start a frame
+    either: every other value byte is at most 0x0F, so no 13 timestamp bytes
+    fit there, and a timestamp reaching into the next sync fails rule 2. The
+    price of rule 3: a fault that breaks a sync loses the frame before it as
+    well, and bytes between two frames lose the first.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from glove_estimators.io.protocols import encode_cyberglove3_frames
+    >>> parser = CyberGlove3Parser()
+    >>> parser.receive_data(encode_cyberglove3_frames(np.full((3, 22), 2048)))
+    >>> [len(event) for event in parser.events()]  # the third waits for the next sync
+    [2]
+    >>> parser.receive_data(b"")
+    >>> parser.counters.records_ok, parser.counters.records_dropped
+    (2, 1)
+    """
+
+    def __init__(self, *, clean_end: bool = False):
+        super().__init__()
+        self.clean_end = bool(clean_end)
+        self._sensor_errors = 0
+
+    @property
+    def record_length(self) -> int:
+        return FRAME_LENGTH
+
+    @property
+    def counters(self) -> CyberGlove3Counters:
+        return CyberGlove3Counters(**vars(super().counters), sensor_errors=self._sensor_errors)
+
+    sensor_errors = property(lambda self: self._sensor_errors, doc="Frames dropped for a sensor error.")
+
+    @staticmethod
+    def _body_ok(rows: np.ndarray) -> np.ndarray:
+        """Rows whose timestamp is digits and colons, followed by ``S``."""
+        stamp = rows[:, _TIMESTAMP]
+        return ((rows[:, _HEADER_COLUMN] == _HEADER) & ((stamp[:, _DIGIT_COLUMNS] - np.uint8(ord("0"))) < 10).all(axis=1)
+                & (stamp[:, _COLON_COLUMNS] == _COLON).all(axis=1))
+
+    @staticmethod
+    def _counts_ok(rows: np.ndarray) -> np.ndarray:
+        high, low = rows[:, _HIGH_BYTES], rows[:, _LOW_BYTES]
+        return ((high <= MAX_COUNT >> 8) & ((high | low) != 0)).all(axis=1)
+
+    def _valid_rows(self, rows: np.ndarray) -> np.ndarray:
+        return ((rows[:, _CONFIRMING_SYNC] == _SYNC_ROW).all(axis=1) & self._body_ok(rows)
+                & self._counts_ok(rows))
+
+    def _accept_aligned_run(self, buffer, pos: int) -> int:
+        # Rows start after a sync and end with the next one, so a run of them
+        # spans whole frames, from this frame's sync to the last one's.
+        if not buffer.startswith(SYNC, pos):
+            return 0
+        return super()._accept_aligned_run(buffer, pos + len(SYNC))
+
+    def _decode_rows(self, rows: np.ndarray) -> dict:
+        counts = rows[:, _HIGH_BYTES].astype(np.uint16) << 8 | rows[:, _LOW_BYTES]
+        return {"counts": counts, "timestamp": decode_cyberglove3_timestamps(rows[:, _TIMESTAMP])}
+
+    def _step(self, buffer: bytes, pos: int, eof: bool) -> _Step | None:
+        if buffer.startswith(SYNC, pos):
+            return self._frame_step(buffer, pos, eof)
+        start = buffer.find(SYNC, pos)
+        if start >= 0:
+            return _Step(dropped=start - pos)
+        # Keep a tail that may be the start of a sync.
+        keep = 0 if eof else next(k for k in (2, 1, 0) if buffer.endswith(SYNC[:k], max(pos, len(buffer) - k)))
+        dropped = len(buffer) - pos - keep
+        return _Step(dropped=dropped) if dropped else None
+
+    def _frame_step(self, buffer: bytes, pos: int, eof: bool) -> _Step | None:
+        end = len(buffer)
+        reject = _Step(dropped=len(SYNC))
+        stamp = pos + len(SYNC)
+        while True:  # the driver's rule: an S before a whole timestamp restarts the count
+            header = buffer.find(b"S", stamp, min(end, stamp + TIMESTAMP_LENGTH + 1))
+            if header < 0:
+                if end >= stamp + TIMESTAMP_LENGTH + 1:
+                    return reject
+                return reject if eof else None
+            if header == stamp + TIMESTAMP_LENGTH:
+                break
+            stamp = header + 1
+            if stamp - pos - len(SYNC) > MAX_STRAY:
+                return reject
+        n_stray = stamp - pos - len(SYNC)
+        frame_end = stamp + TIMESTAMP_LENGTH + 1 + 2 * N_SENSORS
+        if end < frame_end:
+            return reject if eof else None
+        row = np.frombuffer(buffer, np.uint8, _BODY_LENGTH, stamp)[None]
+        if not (_stray_ok(buffer[pos + len(SYNC):stamp]) and self._body_ok(row)[0]):
+            return reject
+        following = buffer[frame_end:frame_end + len(SYNC)]
+        if following != SYNC:
+            if not SYNC.startswith(following):
+                return reject
+            if not eof:
+                return None
+            if not (self.clean_end and not following):
+                return reject
+        if not self._counts_ok(row)[0]:
+            self._sensor_errors += 1
+            return _Step(dropped=n_stray + FRAME_LENGTH)
+        if following:
+            return _Step(dropped=n_stray, consumed=FRAME_LENGTH, frame_at=stamp)
+        # A clean end confirms the last frame, which has no next sync to make up a row.
+        index = np.array([self._records_ok], np.int64)
+        self._records_ok += 1
+        return _Step(dropped=n_stray, consumed=FRAME_LENGTH, event=Frames(sample_index=index, **self._decode_rows(row)))
+
+
+def parse_cyberglove3_stream(data: bytes, clean_end: bool = False) -> tuple[np.ndarray, StreamExtras]:
+    """Parse a whole CyberGlove III USB byte log into an array of frames.
+
+    The batch form of :class:`CyberGlove3Parser`: it runs the parser over the
+    whole log, which checks clean stretches in vectorised passes.
+
+    Parameters
+    ----------
+    data : bytes
+    clean_end : bool, default=False
+        Whether ``data`` is known to stop at the end of a frame, which then
+        confirms the last frame; otherwise the last frame is dropped.
+
+    Returns
+    -------
+    counts : ndarray of shape (n_frames, 22), dtype uint16
+    extras : StreamExtras
+        Sample index, the timestamps (a :data:`TIMESTAMP_DTYPE` array) and
+        the counters (a :class:`CyberGlove3Counters`); ``status`` is None.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from glove_estimators.io.protocols import encode_cyberglove3_frames
+    >>> log = encode_cyberglove3_frames(np.full((500, 22), 1000))
+    >>> counts, extras = parse_cyberglove3_stream(log[:700] + log[701:], clean_end=True)
+    >>> counts.shape, extras.timestamp["sample"][:3].tolist(), extras.counters.records_dropped
+    ((499, 22), [0, 1, 2], 1)
+    """
+    return parse_all(CyberGlove3Parser(clean_end=clean_end), data)
+
+
+__all__ = [
+    "ENABLE_USB_STREAMING", "FRAME_LENGTH", "MAX_COUNT", "MAX_STRAY", "N_SENSORS", "START_USB_STREAMING",
+    "STOP_USB_STREAMING", "SYNC", "TIMESTAMP_DTYPE", "TIMESTAMP_LENGTH", "USB_CLOSE_COMMANDS",
+    "CyberGlove3Counters", "CyberGlove3Parser", "decode_cyberglove3_timestamps", "encode_cyberglove3_frames",
+    "encode_cyberglove3_timestamps", "filter_command", "parse_cyberglove3_stream", "record_survives",
+    "sample_period_command", "sample_rate_command", "transmit_info_command", "usb_open_commands",
+]
