@@ -38,10 +38,15 @@ parser therefore confirms each frame by the sync that starts the next one,
 exactly 61 bytes after its own, and hands a frame out only then: one frame
 of latency. Because the sync ``0D 0A 00`` never overlaps a shifted copy of
 itself, a frame with one byte inserted, dropped or duplicated is never
-confirmed. The last frame of a stream has no next sync, and is dropped at
-the end of the stream unless the parser is told the stream ended cleanly
-(``clean_end``). A value changed into another value of 1..4095 cannot be
-detected; 0 and values above 0x0FFF are counted as sensor errors.
+confirmed, as long as the next frame's sync is intact. The last frame of a
+stream has no next sync, and is dropped at the end of the stream unless the
+parser is told the stream ended cleanly (``clean_end``).
+
+What no parser of this framing can detect (see :class:`CyberGlove3Parser`):
+a value changed into another value of 1..4095, and a damaged frame whose
+neighbour lost or doubled its leading 0x0D, which can leave exactly the
+bytes of a clean stream. 0 and values above 0x0FFF are counted as sensor
+errors.
 """
 
 from __future__ import annotations
@@ -65,7 +70,7 @@ FRAME_LENGTH = len(SYNC) + TIMESTAMP_LENGTH + 1 + 2 * N_SENSORS
 #: Most stray bytes accepted between the sync and the timestamp (one timestamp count of the driver).
 MAX_STRAY = TIMESTAMP_LENGTH
 #: A parsed timestamp: seconds from ``HH:MM:SS``, the sample ``ss`` within the second, the multiplier index ``n``.
-TIMESTAMP_DTYPE = np.dtype([("seconds", np.int32), ("sample", np.uint8), ("multiplier", np.uint8)])
+TIMESTAMP_DTYPE = np.dtype([("seconds", np.int32), ("sample", np.int32), ("multiplier", np.int32)])
 
 #: Host command: enable USB streaming.
 ENABLE_USB_STREAMING = b"1eu"
@@ -79,15 +84,23 @@ USB_CLOSE_COMMANDS = STOP_USB_STREAMING + _BYTE_STOP
 _HEADER = ord("S")
 _COLON = ord(":")
 _DIGIT_COLUMNS = np.array([0, 1, 3, 4, 6, 7, 9, 10, 12])
-_COLON_COLUMNS = np.array([2, 5, 8, 11])
 # The parser's rows run from a timestamp to the next frame's sync, which confirms them.
 _TIMESTAMP = slice(0, TIMESTAMP_LENGTH)
-_HEADER_COLUMN = TIMESTAMP_LENGTH
 _BODY_LENGTH = FRAME_LENGTH - len(SYNC)
-_HIGH_BYTES = slice(_HEADER_COLUMN + 1, _BODY_LENGTH, 2)
-_LOW_BYTES = slice(_HEADER_COLUMN + 2, _BODY_LENGTH, 2)
-_CONFIRMING_SYNC = slice(_BODY_LENGTH, FRAME_LENGTH)
-_SYNC_ROW = np.frombuffer(SYNC, np.uint8)
+_VALUES = slice(TIMESTAMP_LENGTH + 1, _BODY_LENGTH)
+
+
+def _column_ranges() -> tuple[np.ndarray, np.ndarray]:
+    """Per column of a row, the lowest byte allowed and how far above it a byte may be."""
+    stamp = np.frombuffer(b"00:00:00:00:0", np.uint8)
+    low = np.concatenate([stamp, [_HEADER], np.zeros(2 * N_SENSORS, np.uint8), np.frombuffer(SYNC, np.uint8)])
+    span = np.zeros(FRAME_LENGTH, np.uint8)
+    span[_DIGIT_COLUMNS] = 9
+    span[_VALUES] = 255  # the values are checked as words, by _counts_ok
+    return low.astype(np.uint8), span
+
+
+_COLUMN_LOW, _COLUMN_SPAN = _column_ranges()
 
 
 def _stray_ok(stray: bytes) -> bool:
@@ -133,13 +146,11 @@ def decode_cyberglove3_timestamps(field: np.ndarray) -> np.ndarray:
     >>> int(stamp["seconds"][0]), int(stamp["sample"][0]), int(stamp["multiplier"][0])
     (86399, 99, 2)
     """
-    digits = np.asarray(field, np.uint8)[:, _DIGIT_COLUMNS].astype(np.int32) - ord("0")
-    pairs = digits[:, 0:8:2] * 10 + digits[:, 1:8:2]
-    stamps = np.empty(len(digits), TIMESTAMP_DTYPE)
-    stamps["seconds"] = pairs[:, 0] * 3600 + pairs[:, 1] * 60 + pairs[:, 2]
-    stamps["sample"] = pairs[:, 3]
-    stamps["multiplier"] = digits[:, 8]
-    return stamps
+    digits = np.asarray(field, np.uint8).astype(np.int32) - ord("0")
+    pairs = digits[:, 0:12:3] * 10 + digits[:, 1:12:3]  # HH, MM, SS, ss
+    seconds = pairs[:, 0] * 3600 + pairs[:, 1] * 60 + pairs[:, 2]
+    # Three int32 columns side by side are the structured records' bytes.
+    return np.column_stack([seconds, pairs[:, 3], digits[:, 12]]).view(TIMESTAMP_DTYPE).reshape(-1)
 
 
 def _timestamp_columns(timestamps):
@@ -212,7 +223,8 @@ def record_survives(record: bytes, faulted: bytes) -> bool:
     ``S``), then its timestamp, ``S`` and values, untouched; or when a copy of
     its first byte (``0x0D``) stands before it. The parser hands the frame out
     only if the next frame's sync confirms it too, so a fault that breaks a
-    frame's sync also loses the frame before it.
+    frame's sync also loses the frame before it; and a frame that lost its
+    leading 0x0D is still read when the frame before happens to end in one.
 
     Examples
     --------
@@ -340,13 +352,22 @@ class CyberGlove3Parser(RecordParser):
     frame.
 
     Why no frame that was not sent gets out, under at most one framing fault
-    per frame: an inserted, dropped or duplicated byte in a frame moves the
-    next sync by one byte, and ``0D 0A 00`` does not match itself moved by
-    one, so rule 3 fails. A sync found inside the values cannot start a frame
-    either: every other value byte is at most 0x0F, so no 13 timestamp bytes
-    fit there, and a timestamp reaching into the next sync fails rule 2. The
-    price of rule 3: a fault that breaks a sync loses the frame before it as
-    well, and bytes between two frames lose the first.
+    per frame, where the frame after a damaged one keeps its first two bytes:
+    an inserted, dropped or duplicated byte in a frame moves the next sync by
+    one byte, and ``0D 0A 00`` does not match itself moved by one, so rule 3
+    fails. A sync found inside the values cannot start a frame either: every
+    other value byte is at most 0x0F, so no 13 timestamp bytes fit there, and
+    a timestamp reaching into the next sync fails rule 2. The price of rule
+    3: a fault that breaks a sync loses the frame before it as well, and
+    bytes between two frames lose the first.
+
+    The condition on the next frame cannot be dropped, by this parser or any
+    other. When a frame whose last byte is 0x0D gains a byte before it and
+    the next frame loses its leading 0x0D, the wire holds exactly the bytes
+    of a clean stream whose first frame has the inserted byte in place of its
+    last; a frame that loses a value byte before a doubled 0x0D is the same
+    case the other way round. With no terminator and no checksum, nothing
+    tells the two apart.
 
     Examples
     --------
@@ -377,20 +398,18 @@ class CyberGlove3Parser(RecordParser):
     sensor_errors = property(lambda self: self._sensor_errors, doc="Frames dropped for a sensor error.")
 
     @staticmethod
-    def _body_ok(rows: np.ndarray) -> np.ndarray:
-        """Rows whose timestamp is digits and colons, followed by ``S``."""
-        stamp = rows[:, _TIMESTAMP]
-        return ((rows[:, _HEADER_COLUMN] == _HEADER) & ((stamp[:, _DIGIT_COLUMNS] - np.uint8(ord("0"))) < 10).all(axis=1)
-                & (stamp[:, _COLON_COLUMNS] == _COLON).all(axis=1))
+    def _layout_ok(rows: np.ndarray) -> np.ndarray:
+        """Rows whose timestamp is digits and colons, then ``S``, and (in whole rows) the next sync."""
+        width = rows.shape[1]
+        return ((rows - _COLUMN_LOW[:width]) <= _COLUMN_SPAN[:width]).all(axis=1)
 
     @staticmethod
     def _counts_ok(rows: np.ndarray) -> np.ndarray:
-        high, low = rows[:, _HIGH_BYTES], rows[:, _LOW_BYTES]
-        return ((high <= MAX_COUNT >> 8) & ((high | low) != 0)).all(axis=1)
+        # uint16 wrap-around turns 0 into 65535: one comparison checks both ends of 1..4095.
+        return ((rows[:, _VALUES].view(">u2") - np.uint16(1)) < MAX_COUNT).all(axis=1)
 
     def _valid_rows(self, rows: np.ndarray) -> np.ndarray:
-        return ((rows[:, _CONFIRMING_SYNC] == _SYNC_ROW).all(axis=1) & self._body_ok(rows)
-                & self._counts_ok(rows))
+        return self._layout_ok(rows) & self._counts_ok(rows)
 
     def _accept_aligned_run(self, buffer, pos: int) -> int:
         # Rows start after a sync and end with the next one, so a run of them
@@ -400,7 +419,7 @@ class CyberGlove3Parser(RecordParser):
         return super()._accept_aligned_run(buffer, pos + len(SYNC))
 
     def _decode_rows(self, rows: np.ndarray) -> dict:
-        counts = rows[:, _HIGH_BYTES].astype(np.uint16) << 8 | rows[:, _LOW_BYTES]
+        counts = rows[:, _VALUES].view(">u2").astype(np.uint16)
         return {"counts": counts, "timestamp": decode_cyberglove3_timestamps(rows[:, _TIMESTAMP])}
 
     def _step(self, buffer: bytes, pos: int, eof: bool) -> _Step | None:
@@ -434,7 +453,7 @@ class CyberGlove3Parser(RecordParser):
         if end < frame_end:
             return reject if eof else None
         row = np.frombuffer(buffer, np.uint8, _BODY_LENGTH, stamp)[None]
-        if not (_stray_ok(buffer[pos + len(SYNC):stamp]) and self._body_ok(row)[0]):
+        if not (_stray_ok(buffer[pos + len(SYNC):stamp]) and self._layout_ok(row)[0]):
             return reject
         following = buffer[frame_end:frame_end + len(SYNC)]
         if following != SYNC:
