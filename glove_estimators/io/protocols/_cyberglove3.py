@@ -414,7 +414,7 @@ class CyberGlove3Parser(RecordParser):
     def _accept_aligned_run(self, buffer, pos: int) -> int:
         # Rows start after a sync and end with the next one, so a run of them
         # spans whole frames, from this frame's sync to the last one's.
-        if not buffer.startswith(SYNC, pos):
+        if len(buffer) - pos < len(SYNC) + FRAME_LENGTH or not buffer.startswith(SYNC, pos):
             return 0
         return super()._accept_aligned_run(buffer, pos + len(SYNC))
 
@@ -435,6 +435,8 @@ class CyberGlove3Parser(RecordParser):
 
     def _frame_step(self, buffer: bytes, pos: int, eof: bool) -> _Step | None:
         end = len(buffer)
+        if end - pos < len(SYNC) + FRAME_LENGTH and not eof:
+            return None  # too few bytes to accept anything yet; waiting changes no decision
         reject = _Step(dropped=len(SYNC))
         stamp = pos + len(SYNC)
         while True:  # the driver's rule: an S before a whole timestamp restarts the count
