@@ -28,8 +28,11 @@ Unconfirmed, and fixed here (the encoder and the emulator follow):
   both (:data:`USB_CLOSE_COMMANDS`).
 - Which stray bytes may come before the timestamp: the parser accepts at most
   13 printable ASCII bytes ending in ``S`` (the observed ``1S`` and ``e1S``).
+- Whether the timestamp is always digits and colons: the driver does not
+  check it; the parser does, since that is what keeps a ``0D 0A 00`` inside
+  the values from starting a frame.
 - Whether the commands draw replies: the parser expects none and drops
-  anything that is not a frame.
+  anything that is not a frame (bytes between two frames cost the first).
 
 What the framing can and cannot detect. A frame has no terminator, so its
 44 value bytes cannot tell a frame cut short by a lost byte from a whole
