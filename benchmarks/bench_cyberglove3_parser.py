@@ -47,20 +47,23 @@ def incremental(data: bytes, chunk: int) -> int:
 
 def bench(n_frames=1_000_000, repeats=5):
     baseline_log = cyberglove_log(n_frames)
+    batch, by_reads = parse_cyberglove3_stream, incremental
     cases = {
         "CyberGlove III batch, clean": (cyberglove3_log(n_frames), n_frames, None),
-        "CyberGlove III batch, 0.1% of frames faulted": (cyberglove3_log(n_frames, fault_rate=0.001), n_frames, None),
+        "CyberGlove III batch, 0.1% of frames faulted": (
+            cyberglove3_log(n_frames, fault_rate=0.001), n_frames, None),
         "CyberGlove III batch, 1% of frames faulted": (cyberglove3_log(n_frames, fault_rate=0.01), n_frames, None),
         "CyberGlove III batch, stray 1S before 1% of frames": (
             cyberglove3_log(n_frames, stray_rate=0.01), n_frames, None),
-        "CyberGlove III incremental, 610-byte reads (10 frames)": (cyberglove3_log(n_frames // 10), n_frames // 10, 610),
+        "CyberGlove III incremental, 610-byte reads (10 frames)": (
+            cyberglove3_log(n_frames // 10), n_frames // 10, 610),
         "CyberGlove III incremental, one byte per call": (cyberglove3_log(5_000), 5_000, 1),
     }
     rows = []
     for case, (data, n, chunk) in cases.items():
         # The baseline parses as many frames, so that the ratio is one of rates.
         baseline = baseline_log[:n * 24]
-        run = (lambda d=data: parse_cyberglove3_stream(d)) if chunk is None else (lambda d=data, c=chunk: incremental(d, c))
+        run = (lambda d=data: batch(d)) if chunk is None else (lambda d=data, c=chunk: by_reads(d, c))
         times = compare_times({"cyberglove3": run, "cyberglove2": lambda b=baseline: parse_cyberglove_stream(b)},
                               repeats=repeats if n > 10_000 else 3)
         per_s = n / times["cyberglove3"]

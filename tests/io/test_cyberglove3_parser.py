@@ -41,7 +41,8 @@ def stamps(events):
 def test_frame_layout_is_the_drivers():
     frame = encode_cyberglove3_frames(np.arange(1, 23) * 100, [[3600 + 120 + 5, 42, 1]])
     assert len(frame) == LENGTH == 61
-    assert frame[:3] == b"\x0d\x0a\x00" and frame[STAMP:HEADER] == b"01:02:05:42:1" and frame[HEADER:VALUES] == b"S"
+    assert frame[:3] == b"\x0d\x0a\x00" and frame[STAMP:HEADER] == b"01:02:05:42:1"
+    assert frame[HEADER:VALUES] == b"S"
     assert frame[VALUES:VALUES + 4] == bytes([0x00, 100, 0x00, 200])  # big-endian words
     assert frame[-2:] == (2200).to_bytes(2, "big")
 

@@ -81,7 +81,7 @@ ENABLE_USB_STREAMING = b"1eu"
 START_USB_STREAMING = b"1S"
 #: Host command: stop the stream, as the driver sends it (two characters, not ^C).
 STOP_USB_STREAMING = b"^c"
-#: What to send on close: the driver's ``^c`` and the CyberGlove II's 0x03 (which one the glove needs is unconfirmed).
+#: What to send on close: the driver's ``^c``, then the CyberGlove II's 0x03 (which one works is unconfirmed).
 USB_CLOSE_COMMANDS = STOP_USB_STREAMING + _BYTE_STOP
 
 _HEADER = ord("S")
@@ -118,8 +118,9 @@ def encode_cyberglove3_timestamps(timestamps) -> np.ndarray:
 
     Parameters
     ----------
-    timestamps : structured array of :data:`TIMESTAMP_DTYPE`, or array-like of shape (n, 3)
-        Seconds (0..359999, so that hours fit two digits), the sample within
+    timestamps : structured array or array-like of shape (n, 3)
+        A :data:`~glove_estimators.io.protocols.CYBERGLOVE3_TIMESTAMP_DTYPE`
+        array, or rows of three integers: seconds (0..359999, so that hours fit two digits), the sample within
         the second (0..99) and the multiplier index (0..9).
 
     Examples
@@ -141,7 +142,9 @@ def encode_cyberglove3_timestamps(timestamps) -> np.ndarray:
 
 
 def decode_cyberglove3_timestamps(field: np.ndarray) -> np.ndarray:
-    """Decode rows of the 13 timestamp bytes into a :data:`TIMESTAMP_DTYPE` array.
+    """Decode rows of the 13 timestamp bytes into a structured array of seconds, sample and multiplier.
+
+    The dtype is :data:`~glove_estimators.io.protocols.CYBERGLOVE3_TIMESTAMP_DTYPE`.
 
     Examples
     --------
@@ -314,8 +317,10 @@ class CyberGlove3Parser(RecordParser):
 
     Feed it bytes with :meth:`receive_data`; take :class:`Frames` events from
     :meth:`next_event` or :meth:`events`. Their ``counts`` are ``uint16``
-    12-bit counts in wire order, their ``timestamp`` a :data:`TIMESTAMP_DTYPE`
-    array (seconds, sample, multiplier), and ``status`` is None.
+    12-bit counts in wire order, their ``timestamp`` a structured array of
+    seconds, sample and multiplier
+    (:data:`~glove_estimators.io.protocols.CYBERGLOVE3_TIMESTAMP_DTYPE`), and
+    ``status`` is None.
 
     Parameters
     ----------
@@ -476,7 +481,8 @@ class CyberGlove3Parser(RecordParser):
         # A clean end confirms the last frame, which has no next sync to make up a row.
         index = np.array([self._records_ok], np.int64)
         self._records_ok += 1
-        return _Step(dropped=n_stray, consumed=FRAME_LENGTH, event=Frames(sample_index=index, **self._decode_rows(row)))
+        frame = Frames(sample_index=index, **self._decode_rows(row))
+        return _Step(dropped=n_stray, consumed=FRAME_LENGTH, event=frame)
 
 
 def parse_cyberglove3_stream(data: bytes, clean_end: bool = False) -> tuple[np.ndarray, StreamExtras]:
@@ -496,8 +502,8 @@ def parse_cyberglove3_stream(data: bytes, clean_end: bool = False) -> tuple[np.n
     -------
     counts : ndarray of shape (n_frames, 22), dtype uint16
     extras : StreamExtras
-        Sample index, the timestamps (a :data:`TIMESTAMP_DTYPE` array) and
-        the counters (a :class:`CyberGlove3Counters`); ``status`` is None.
+        Sample index, the timestamps (seconds, sample, multiplier), the
+        counters (a :class:`CyberGlove3Counters`); ``status`` is None.
 
     Examples
     --------
