@@ -23,7 +23,8 @@ Unconfirmed, and fixed here (the encoder and the emulator follow):
 - What ``ss`` counts from: the driver says 1..30 at 30 Hz, which cannot hold
   at 100 Hz in two digits. Any two digits are accepted; the encoder numbers
   the samples of a second from 0.
-- What ``n`` means beyond "the multiplier index" (0..m-1 for multiplier m).
+- What ``n`` means beyond "the multiplier index" (0..m-1 for multiplier m),
+  and the ``t`` command's arithmetic (:func:`sample_period_command`).
 - Which stop the glove needs, ``^c`` or the CyberGlove II's byte 0x03: send
   both (:data:`USB_CLOSE_COMMANDS`).
 - Which stray bytes may come before the timestamp: the parser accepts at most
@@ -263,7 +264,10 @@ def usb_open_commands(interrupt_first: bool = False) -> bytes:
 
 
 def sample_period_command(period: int, multiplier: int) -> bytes:
-    """The host's ``t`` command; the period is ``period * multiplier / 115200`` s (0 for the fastest).
+    """The host's ``t`` command: a sample period of ``period * multiplier / 115200`` s, 0 the fastest.
+
+    The arithmetic is inferred: the driver's four rates (100, 45, 10 and
+    1 Hz) fit the CyberGlove II's ``T`` words exactly.
 
     Examples
     --------
