@@ -32,7 +32,12 @@ def all_estimators():
     for module_info in pkgutil.walk_packages(glove_estimators.__path__, "glove_estimators."):
         if ".tests" in module_info.name or module_info.name.endswith(("__main__", ".cli")):
             continue
-        module = importlib.import_module(module_info.name)
+        try:
+            module = importlib.import_module(module_info.name)
+        except ModuleNotFoundError as error:
+            if (error.name or "").startswith("glove_estimators"):
+                raise
+            continue  # a module of an optional extra that is not installed (numba's kernel) holds no estimator
         for name, cls in inspect.getmembers(module, inspect.isclass):
             if (issubclass(cls, BaseEstimator) and cls.__module__.startswith("glove_estimators")
                     and not name.startswith(("Base", "_")) and not inspect.isabstract(cls)):
