@@ -28,8 +28,8 @@ def test_every_import_goes_downwards():
     assert "0 broken" in result.stdout
 
 
-def _layered_modules() -> set[str]:
-    (layers,) = [c["layers"] for c in CONFIG["contracts"] if c["type"] == "layers"]
+def _layered_modules(contract: str = "Layers") -> set[str]:
+    (layers,) = [c["layers"] for c in CONFIG["contracts"] if c["type"] == "layers" and c["name"].startswith(contract)]
     return {name.strip() for layer in layers for name in layer.replace("|", ":").split(":")}
 
 
@@ -41,3 +41,11 @@ def test_every_package_and_module_has_a_layer():
     children -= {"glove_estimators.io"}  # listed by its children, since io.protocols sits lower
     assert sorted(children - layered) == []
     assert sorted(layered - children) == []
+
+
+def test_every_module_of_the_emulator_has_a_layer():
+    """The emulator package's own contract lists each of its modules."""
+    import glove_estimators.io._emulator as emulator
+
+    children = {f"{emulator.__name__}.{m.name}" for m in pkgutil.iter_modules(emulator.__path__)}
+    assert sorted(children ^ _layered_modules("Emulator")) == []

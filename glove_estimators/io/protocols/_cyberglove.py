@@ -320,6 +320,58 @@ def status_command(on: bool) -> bytes:
     return b"U" + bytes([bool(on)])
 
 
+@dataclass(frozen=True)
+class HostCommand:
+    """One command the host sent to a CyberGlove I/II, as the glove reads it.
+
+    Attributes
+    ----------
+    letter : str
+        The command letter (``"G"``, ``"S"``, ``"?"``, ``"T"``, ``"D"``,
+        ``"U"``), the stop byte ``"\\x03"``, or the byte that starts no command.
+    arguments : bytes
+        The argument bytes (:data:`COMMAND_ARGUMENT_LENGTHS`).
+    known : bool
+        False for a byte that starts no command (the glove answers ``e?``).
+    """
+
+    letter: str
+    arguments: bytes = b""
+    known: bool = True
+
+
+def decode_host_commands(data: bytes) -> tuple[list[HostCommand], bytes]:
+    """Split bytes from the host into the commands a CyberGlove I/II reads, and the incomplete rest.
+
+    The glove side of :func:`query_command`, :func:`period_command` and the
+    other host encoders; keep the rest and pass it in again with the next bytes.
+
+    Examples
+    --------
+    >>> commands, rest = decode_host_commands(b"\\x03?S" + period_command(100)[:3])
+    >>> [(c.letter, c.arguments) for c in commands], rest
+    ([('\\x03', b''), ('?', b'S')], b'T\\x04\\x80')
+    """
+    commands = []
+    pos = 0
+    while pos < len(data):
+        letter = chr(data[pos])
+        if data[pos] == STOP_STREAMING[0]:
+            commands.append(HostCommand(letter))
+            pos += 1
+            continue
+        n_arguments = COMMAND_ARGUMENT_LENGTHS.get(letter)
+        if n_arguments is None:
+            commands.append(HostCommand(letter, known=False))
+            pos += 1
+            continue
+        if len(data) - pos < 1 + n_arguments:
+            break
+        commands.append(HostCommand(letter, bytes(data[pos + 1:pos + 1 + n_arguments])))
+        pos += 1 + n_arguments
+    return commands, bytes(data[pos:])
+
+
 # ----------------------------------------------------------------- parser
 class CyberGloveParser(RecordParser):
     """Sans-I/O parser of the bytes a CyberGlove sends.
@@ -585,8 +637,8 @@ def parse_cyberglove_stream(data: bytes, n_sensors: int = 22, timestamp: bool = 
 __all__ = [
     "BAUDRATE", "SAMPLE", "STREAM", "STOP_STREAMING", "ERROR_MEANINGS", "COMMAND_ARGUMENT_LENGTHS",
     "FIXED_LENGTH_QUERIES", "ECHOED_COMMANDS", "STATUS_PLUGGED_IN", "STATUS_WRIST_SWITCH", "STATUS_LIGHT",
-    "CommandEcho", "CyberGloveParser", "GloveErrorReply", "QueryReply",
-    "decode_timestamps", "encode_echo", "encode_error", "encode_query_reply", "encode_records",
+    "CommandEcho", "CyberGloveParser", "GloveErrorReply", "HostCommand", "QueryReply",
+    "decode_host_commands", "decode_timestamps", "encode_echo", "encode_error", "encode_query_reply", "encode_records",
     "encode_timestamps", "parse_cyberglove_stream", "period_command", "period_seconds", "period_words",
     "query_command", "record_length", "record_survives", "status_byte", "status_command",
     "timestamp_command",

@@ -84,6 +84,10 @@ START_USB_STREAMING = b"1S"
 STOP_USB_STREAMING = b"^c"
 #: What to send on close: the driver's ``^c``, then the CyberGlove II's 0x03 (which one works is unconfirmed).
 USB_CLOSE_COMMANDS = STOP_USB_STREAMING + _BYTE_STOP
+#: Host commands with arguments: the sample period and transmit info (text ended by ``\\r``), the filter (one byte).
+SET_SAMPLE_PERIOD, SET_TRANSMIT_INFO, SET_FILTER = b"t", b"u", b"F"
+# A t or u command longer than this without its \r is garbage, not a command still arriving.
+_MAX_COMMAND_LINE = 32
 
 _HEADER = ord("S")
 _COLON = ord(":")
@@ -277,7 +281,7 @@ def sample_period_command(period: int, multiplier: int) -> bytes:
     for name, value in (("period", period), ("multiplier", multiplier)):
         if int(value) != value or not 0 <= value <= 0xFFFF:
             raise ValueError(f"the t command's {name} must be an integer in 0..65535, got {value!r}")
-    return b"t %d %d\r" % (period, multiplier)
+    return SET_SAMPLE_PERIOD + b" %d %d\r" % (period, multiplier)
 
 
 def sample_rate_command(rate_hz: float) -> bytes:
@@ -293,12 +297,82 @@ def sample_rate_command(rate_hz: float) -> bytes:
 
 def transmit_info_command(on: bool) -> bytes:
     """The host's ``u`` command: ``u 1\\r`` or ``u 0\\r`` (what the extra info is, is unconfirmed)."""
-    return b"u %d\r" % bool(on)
+    return SET_TRANSMIT_INFO + b" %d\r" % bool(on)
 
 
 def filter_command(on: bool) -> bytes:
     """The host's ``F`` command: ``F`` and the byte 1 (filter on) or 0 (off)."""
-    return b"F" + bytes([bool(on)])
+    return SET_FILTER + bytes([bool(on)])
+
+
+@dataclass(frozen=True)
+class UsbCommand:
+    """One command the host sent to a CyberGlove III over USB, as the glove reads it.
+
+    Attributes
+    ----------
+    name : str
+        ``"enable"`` (``1eu``), ``"start"`` (``1S``), ``"stop"`` (``^c`` or
+        0x03), ``"period"`` (``t``), ``"transmit_info"`` (``u``), ``"filter"``
+        (``F``), or ``"unknown"`` for a byte that starts none of them.
+    arguments : tuple of int
+        ``(period, multiplier)`` for ``t``, ``(on,)`` for ``u`` and ``F``, the
+        byte for ``"unknown"``; else empty.
+    """
+
+    name: str
+    arguments: tuple = ()
+
+
+_FIXED_COMMANDS = ((ENABLE_USB_STREAMING, "enable"), (START_USB_STREAMING, "start"),
+                   (STOP_USB_STREAMING, "stop"), (_BYTE_STOP, "stop"))
+_LINE_COMMANDS = {SET_SAMPLE_PERIOD[0]: ("period", 2), SET_TRANSMIT_INFO[0]: ("transmit_info", 1)}
+
+
+def _decode_one(data: bytes, pos: int) -> tuple[UsbCommand | None, int]:
+    """The command at ``data[pos]`` and its length; None when it may still be arriving."""
+    rest = data[pos:]
+    for command, name in _FIXED_COMMANDS:
+        if rest.startswith(command):
+            return UsbCommand(name), len(command)
+        if command.startswith(rest):
+            return None, 0
+    if rest[0] == SET_FILTER[0]:
+        return (UsbCommand("filter", (rest[1],)), 2) if len(rest) > 1 else (None, 0)
+    if rest[0] in _LINE_COMMANDS:
+        name, n_numbers = _LINE_COMMANDS[rest[0]]
+        end = rest.find(b"\r", 0, _MAX_COMMAND_LINE)
+        if end < 0:
+            return (None, 0) if len(rest) < _MAX_COMMAND_LINE else (UsbCommand("unknown", (rest[0],)), 1)
+        words = rest[1:end].split()
+        if len(words) == n_numbers and all(word.isdigit() for word in words):
+            return UsbCommand(name, tuple(int(word) for word in words)), end + 1
+    return UsbCommand("unknown", (rest[0],)), 1
+
+
+def decode_usb_commands(data: bytes) -> tuple[list[UsbCommand], bytes]:
+    """Split bytes from the host into the commands a CyberGlove III reads, and the incomplete rest.
+
+    The glove side of :func:`usb_open_commands`, :func:`sample_period_command`
+    and the other host encoders; keep the rest and pass it in again with the
+    next bytes.
+
+    Examples
+    --------
+    >>> commands, rest = decode_usb_commands(usb_open_commands() + sample_period_command(1152, 1) + b"^")
+    >>> [(c.name, c.arguments) for c in commands], rest
+    ([('enable', ()), ('start', ()), ('period', (1152, 1))], b'^')
+    """
+    data = bytes(data)
+    commands = []
+    pos = 0
+    while pos < len(data):
+        command, length = _decode_one(data, pos)
+        if command is None:
+            break
+        commands.append(command)
+        pos += length
+    return commands, data[pos:]
 
 
 # ----------------------------------------------------------------- parser
@@ -524,6 +598,7 @@ def parse_cyberglove3_stream(data: bytes, clean_end: bool = False) -> tuple[np.n
 __all__ = [
     "ENABLE_USB_STREAMING", "FRAME_LENGTH", "MAX_COUNT", "MAX_STRAY", "N_SENSORS", "START_USB_STREAMING",
     "STOP_USB_STREAMING", "SYNC", "TIMESTAMP_DTYPE", "TIMESTAMP_LENGTH", "USB_CLOSE_COMMANDS",
+    "SET_FILTER", "SET_SAMPLE_PERIOD", "SET_TRANSMIT_INFO", "UsbCommand", "decode_usb_commands",
     "CyberGlove3Counters", "CyberGlove3Parser", "decode_cyberglove3_timestamps", "encode_cyberglove3_frames",
     "encode_cyberglove3_timestamps", "filter_command", "parse_cyberglove3_stream", "record_survives",
     "sample_period_command", "sample_rate_command", "transmit_info_command", "usb_open_commands",
