@@ -43,6 +43,7 @@ _EXPORTS = {
     "Sensor": "hand",
     "get_layout": "hand",
     # serial I/O
+    "CyberGlove3Source": "io",
     "CyberGloveSource": "io",
     "DG5Source": "io",
     "GloveDisconnected": "io",
@@ -50,10 +51,13 @@ _EXPORTS = {
     "GloveError": "io",
     "GloveNoisyLine": "io",
     "GloveNotPluggedIn": "io",
+    "GlovePortError": "io",
     "GloveTimeout": "io",
     "LiveCalibrator": "io",
     "MotionStep": "io",
+    "find_glove_port": "io",
     "record_session": "io",
+    "source_for_layout": "io",
     "stream_calibrated": "io",
     # recordings
     "LabelError": "recordings",

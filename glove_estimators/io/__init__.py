@@ -3,10 +3,11 @@
 from ._emulator import (
     FaultConfig, FaultEvent, GloveEmulator, apply_framing_fault, frame_numbers, numbered_frames,
 )
+from ._ports import GlovePortError, find_glove_port
 from ._live import LiveCalibrator, MotionStep, record_session, stream_calibrated
 from ._source import (
-    CyberGloveSource, DG5Source, GloveCommandError, GloveDisconnected, GloveError, GloveNoisyLine,
-    GloveNotPluggedIn, GloveTimeout, SourceCounters,
+    CyberGlove3Source, CyberGloveSource, DG5Source, GloveCommandError, GloveDisconnected, GloveError,
+    GloveNoisyLine, GloveNotPluggedIn, GloveTimeout, SourceCounters, source_for_layout,
 )
 from .protocols import (
     CommandEcho, CyberGloveParser, DG5Parser, Frames, GloveErrorReply, Info, ParserCounters,
@@ -16,7 +17,8 @@ from .protocols import (
 
 __all__ = [
     "LiveCalibrator", "MotionStep", "record_session", "stream_calibrated",
-    "CyberGloveSource", "DG5Source", "GloveCommandError", "GloveDisconnected", "GloveError",
+    "CyberGlove3Source", "CyberGloveSource", "DG5Source", "GlovePortError", "find_glove_port",
+    "source_for_layout", "GloveCommandError", "GloveDisconnected", "GloveError",
     "GloveNoisyLine", "GloveNotPluggedIn", "GloveTimeout", "SourceCounters",
     "FaultConfig", "FaultEvent", "GloveEmulator", "apply_framing_fault", "frame_numbers",
     "numbered_frames",

@@ -103,6 +103,8 @@ class GloveEmulator:
         Samples taken so far; a sample's sequence number is its position.
     bytes_written, bytes_overrun : int
         Bytes delivered to the reader, and bytes lost to overruns.
+    received : bytes
+        Every byte the host has sent.
     record_end_times : dict of int to float
         With ``trace=True``, when each record's last byte was written
         (``time.monotonic()``, one clock for all processes on Linux).
@@ -167,6 +169,7 @@ class GloveEmulator:
         self._hang_up_requested = False
         self._stall_until = 0.0
         self._sequences_issued = 0
+        self._received = bytearray()
         self.trace = bool(trace)
         self._record_end_times: dict[int, float] = {}
         self.url: str | None = None
@@ -293,6 +296,12 @@ class GloveEmulator:
         return self._sequences_issued
 
     @_remote_property
+    def received(self) -> bytes:
+        """Every byte the host has sent, in order: what a test checks a reader's commands against."""
+        with self._lock:
+            return bytes(self._received)
+
+    @_remote_property
     def bytes_written(self) -> int:
         """Bytes delivered to the reader."""
         return self._line.bytes_written
@@ -336,6 +345,7 @@ class GloveEmulator:
             return min(self._stall_until - now, _IDLE_WAIT)
         data = line.link.read()
         if data:
+            self._received += data
             was_streaming = model.streaming
             for reply in model.feed(data):
                 if reply is SAMPLE_NOW:
