@@ -8,8 +8,8 @@ import serial
 
 from glove_estimators.hand._layouts import LAYOUTS
 from glove_estimators.io import (
-    CyberGlove3Source, CyberGloveSource, DG5Source, FaultConfig, GloveEmulator, GloveTimeout, frame_numbers,
-    numbered_frames, source_for_layout,
+    CyberGlove3Source, CyberGloveSource, DG5Source, FaultConfig, GloveDisconnected, GloveEmulator, GloveTimeout,
+    frame_numbers, numbered_frames, source_for_layout,
 )
 from glove_estimators.io.protocols import (
     USB_CLOSE_COMMANDS, CyberGlove3Parser, filter_command, sample_period_command, transmit_info_command,
@@ -24,12 +24,16 @@ def numbers_read(source, n_frames):
     return frame_numbers(source.read(n_frames).to_numpy(), LAYOUT)
 
 
-def received_once_closed(glove, within=20.0):
-    """The host's bytes, once the emulator has read the close commands (bounded only to catch a hang)."""
+def received_once_read(glove, ending, within=20.0):
+    """The host's bytes, once the emulator has read ``ending`` (bounded only to catch a hang)."""
     deadline = time.monotonic() + within
-    while not glove.received.endswith(USB_CLOSE_COMMANDS) and time.monotonic() < deadline:
+    while not glove.received.endswith(ending) and time.monotonic() < deadline:
         time.sleep(0.01)
     return glove.received
+
+
+def received_once_closed(glove):
+    return received_once_read(glove, USB_CLOSE_COMMANDS)
 
 
 def frames_after(port, command, n_frames, timeout=10.0):
@@ -42,14 +46,15 @@ def frames_after(port, command, n_frames, timeout=10.0):
     return np.concatenate(rows) if rows else np.empty((0, 22))
 
 
-@pytest.mark.parametrize("socket", [False, True])
-def test_streams_numbered_frames_and_sends_exactly_the_open_and_close_commands(emulator, socket):
-    glove = emulator(LAYOUT, socket=socket, frames=numbered_frames(20_000, LAYOUT))
+@pytest.mark.parametrize("socket, process", [(False, False), (True, False), (True, True)])
+def test_streams_numbered_frames_and_sends_exactly_the_open_and_close_commands(emulator, socket, process):
+    glove = emulator(LAYOUT, socket=socket, process=process, frames=numbered_frames(20_000, LAYOUT))
     with CyberGlove3Source(glove.url, timeout=5.0) as source:
         X, meta = source.read(300, return_meta=True)
+        chunk = next(iter(source))
         counters = source.counters
-    numbers = frame_numbers(X.to_numpy(), LAYOUT)
-    assert numbers.tolist() == list(range(numbers[0], numbers[0] + 300))
+    numbers = frame_numbers(np.vstack([X.to_numpy(), chunk.to_numpy()]), LAYOUT)
+    assert numbers.tolist() == list(range(numbers[0], numbers[0] + len(numbers)))
     assert list(X.columns) == list(LAYOUTS[LAYOUT].names) and X.index.name == "host_time"
     assert X.attrs["layout"] == LAYOUT and X.attrs["handedness"] == "right"
     assert X.to_numpy().max() > 255  # 12-bit counts
@@ -121,8 +126,9 @@ def test_full_rate_over_a_pty_loses_only_logged_frames(emulator):
 def test_model_needs_1eu_then_1s_and_stops_on_either_stop(emulator):
     glove = emulator(LAYOUT)
     with serial.serial_for_url(glove.url, timeout=1) as port:
-        assert len(frames_after(port, b"1S", 1, timeout=0.3)) == 0  # USB streaming not enabled yet
-        assert not glove.streaming
+        port.write(b"1S")
+        received_once_read(glove, b"1S")
+        assert not glove.streaming  # USB streaming is not enabled yet
         others = transmit_info_command(True) + filter_command(True) + sample_period_command(1152, 1)
         assert len(frames_after(port, b"1eu" + others + b"1S", 5)) >= 5
         for stop in (b"^c", b"\x03"):
@@ -134,6 +140,15 @@ def test_model_needs_1eu_then_1s_and_stops_on_either_stop(emulator):
             port.write(b"1S")
             assert len(frames_after(port, b"", 2)) >= 2 and glove.streaming
     assert glove.period == pytest.approx(0.01)
+
+
+def test_a_pulled_cable_is_a_typed_error(emulator):
+    glove = emulator(LAYOUT)
+    with CyberGlove3Source(glove.url, timeout=5.0) as source:
+        source.read(2)
+        glove.hang_up()
+        with pytest.raises(GloveDisconnected, match="went away"):
+            source.read(10_000)
 
 
 def test_emulator_refuses_error_replies_for_the_cyberglove3():
