@@ -37,6 +37,7 @@ _EXPORTS = {
     # hand and glove models
     "CYBERGLOVE_18": "hand",
     "CYBERGLOVE_22": "hand",
+    "CYBERGLOVE3_22": "hand",
     "DG5_16": "hand",
     "GloveLayout": "hand",
     "HandModel": "hand",

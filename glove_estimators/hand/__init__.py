@@ -1,12 +1,12 @@
 """Hand and glove models: glove layouts, the kinematic hand, static constraints."""
 
 from ._layouts import (
-    CYBERGLOVE_18, CYBERGLOVE_22, CYBERGLOVE_DEFAULT_GAIN, DG5_16, FINGERS, LAYOUTS, PAIR_FINGERS, PAIR_SENSORS,
-    PAIRS, GloveLayout, Sensor, get_layout, layout_for_columns, layout_for_width,
+    CYBERGLOVE3_22, CYBERGLOVE_18, CYBERGLOVE_22, CYBERGLOVE_DEFAULT_GAIN, DG5_16, FINGERS, LAYOUTS, PAIR_FINGERS,
+    PAIR_SENSORS, PAIRS, GloveLayout, Sensor, get_layout, layout_for_columns, layout_for_width,
 )
 
 __all__ = [
-    "CYBERGLOVE_18", "CYBERGLOVE_22", "CYBERGLOVE_DEFAULT_GAIN", "DG5_16", "FINGERS", "LAYOUTS", "PAIR_FINGERS",
+    "CYBERGLOVE3_22", "CYBERGLOVE_18", "CYBERGLOVE_22", "CYBERGLOVE_DEFAULT_GAIN", "DG5_16", "FINGERS", "LAYOUTS", "PAIR_FINGERS",
     "PAIR_SENSORS", "PAIRS",
     "GloveLayout", "Sensor", "get_layout", "layout_for_columns", "layout_for_width",
 ]

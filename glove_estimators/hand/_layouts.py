@@ -11,6 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
+import numpy as np
+
 SensorKind = Literal["flex", "abduction", "thumb", "palm", "wrist"]
 Owner = Literal["flex", "abduction", "all"]
 Handedness = Literal["right", "left"]
@@ -114,7 +116,7 @@ class GloveLayout:
 
     @property
     def count_scale(self) -> float:
-        """Counts of this glove per count of an 8-bit glove (1 for 1..254, 16 for 0..4095)."""
+        """Counts of this glove per count of an 8-bit glove: 255/256 for 1..254, 16 for 0..4095 and 1..4095."""
         return (self.count_range[1] + 1) / 256.0
 
     @property
@@ -235,6 +237,10 @@ def _dg5_16_sensors() -> tuple[Sensor, ...]:
 CYBERGLOVE_18 = GloveLayout("cyberglove_18", "CyberGlove I/II, 18 sensors", _cyberglove_sensors(False))
 #: The 22-sensor CyberGlove, in its wire and column order (:doc:`/recordings`).
 CYBERGLOVE_22 = GloveLayout("cyberglove_22", "CyberGlove I/II, 22 sensors", _cyberglove_sensors(True))
+#: The 22-sensor CyberGlove III read over USB: the CyberGlove I/II's sensors in the same order, in
+#: 12-bit counts (a 0 marks a sensor error, so 1..4095).
+CYBERGLOVE3_22 = GloveLayout("cyberglove3_22", "CyberGlove III, 22 sensors", _cyberglove_sensors(True),
+                             count_range=(1, 4095))
 #: The 5DT Data Glove 16, in its channel order; 12-bit counts. No workspace of its
 #: fibre sensors is published: its default gains take them to use the same share
 #: of their range per degree as the CyberGlove's, 16 times the 8-bit figures.
@@ -245,11 +251,11 @@ PAIR_SENSORS = {s.pair: s.name for s in CYBERGLOVE_22.sensors if s.pair is not N
 PAIR_FINGERS = {pair: tuple(pair.split("_")) for pair in PAIRS}
 
 #: Every built-in layout by name.
-LAYOUTS: dict[str, GloveLayout] = {lay.name: lay for lay in (CYBERGLOVE_18, CYBERGLOVE_22, DG5_16)}
+LAYOUTS: dict[str, GloveLayout] = {lay.name: lay for lay in (CYBERGLOVE_18, CYBERGLOVE_22, CYBERGLOVE3_22, DG5_16)}
 
 
 def get_layout(layout: str | GloveLayout, handedness: Handedness | None = None) -> GloveLayout:
-    """Look a layout up by name (``"cyberglove_18"``, ``"cyberglove_22"``, ``"5dt_16"``).
+    """Look a layout up by name (``"cyberglove_18"``, ``"cyberglove_22"``, ``"cyberglove3_22"``, ``"5dt_16"``).
 
     A :class:`GloveLayout` passes through. ``handedness`` returns the layout
     for that hand.
@@ -264,30 +270,60 @@ def get_layout(layout: str | GloveLayout, handedness: Handedness | None = None) 
     return found if handedness is None else found.with_handedness(handedness)
 
 
-def layout_for_width(n_columns: int) -> GloveLayout | None:
+def _fitting(candidates, counts) -> GloveLayout | None:
+    """The first candidate, unless some of ``counts`` lie outside its range: then the first whose range holds
+    their median (else still the first, whose range check then refuses them)."""
+    if not candidates:
+        return None
+    first = candidates[0]
+    counts = np.asarray([] if counts is None else counts, dtype=np.float64)
+    if not counts.size or (counts.min() >= first.count_range[0] and counts.max() <= first.count_range[1]):
+        return first  # NaN fails the test above and holds no median: the first, whose checks refuse it
+    typical = float(np.median(counts))
+    return next((lay for lay in candidates if lay.count_range[0] <= typical <= lay.count_range[1]), first)
+
+
+def layout_for_width(n_columns: int, counts=None) -> GloveLayout | None:
     """The layout whose sensor count is ``n_columns``, or None.
 
     Used to read an unnamed array (for example the ``"default"`` output of an
-    earlier pipeline step) in layout order.
+    earlier pipeline step) in layout order. Two layouts have 22 sensors, the
+    CyberGlove I/II's 8-bit ``cyberglove_22`` and the CyberGlove III's 12-bit
+    ``cyberglove3_22``; ``counts``, readings of the glove, choose between
+    them as in :func:`layout_for_columns`.
+
+    Examples
+    --------
+    >>> layout_for_width(22).name, layout_for_width(22, counts=[1800.0, 2500.0]).name
+    ('cyberglove_22', 'cyberglove3_22')
     """
-    for lay in LAYOUTS.values():
-        if lay.n_sensors == n_columns:
-            return lay
-    return None
+    return _fitting([lay for lay in LAYOUTS.values() if lay.n_sensors == n_columns], counts)
 
 
-def layout_for_columns(columns) -> GloveLayout | None:
+def layout_for_columns(columns, counts=None) -> GloveLayout | None:
     """The layout whose sensors are exactly ``columns``; else the first (CyberGlove 18, CyberGlove 22,
-    5DT 16) that has every name in them.
+    CyberGlove III 22, 5DT 16) that has every name in them.
 
     The 5DT names are a subset of the CyberGlove ones, so a full 5DT frame is
-    told apart only by matching the whole set.
+    told apart only by matching the whole set. The CyberGlove III has the
+    CyberGlove I/II's names, in 12-bit counts: names alone cannot tell them
+    apart. ``counts``, readings of the glove (any shape), decide: of the
+    layouts the names fit (the exact matches, if any), the first is taken
+    unless some count lies outside its range; then the first whose range
+    holds the median count. So a 12-bit session reads as the CyberGlove III
+    while a spike in an 8-bit session stays outside the 8-bit range, to be
+    refused.
 
     Examples
     --------
     >>> layout_for_columns(DG5_16.names).name, layout_for_columns(["index_mpj", "ring_dij"]).name
     ('5dt_16', 'cyberglove_22')
+    >>> layout_for_columns(CYBERGLOVE_22.names, counts=[120.0, 300.0, 150.0]).name  # a spike of 300
+    'cyberglove_22'
+    >>> layout_for_columns(CYBERGLOVE_22.names, counts=[1900.0, 2400.0, 1e6]).name  # 12-bit, a spike of 1e6
+    'cyberglove3_22'
     """
     names = set(columns)
-    exact = next((lay for lay in LAYOUTS.values() if names == set(lay.names)), None)
-    return exact or next((lay for lay in LAYOUTS.values() if names <= set(lay.names)), None)
+    exact = [lay for lay in LAYOUTS.values() if names == set(lay.names)]
+    within = [lay for lay in LAYOUTS.values() if names <= set(lay.names)]
+    return _fitting(exact or within, counts)

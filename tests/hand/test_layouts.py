@@ -3,7 +3,7 @@
 import pytest
 
 from glove_estimators.hand import (
-    CYBERGLOVE_18, CYBERGLOVE_22, DG5_16, FINGERS, LAYOUTS, PAIRS, GloveLayout, Sensor, get_layout,
+    CYBERGLOVE3_22, CYBERGLOVE_18, CYBERGLOVE_22, DG5_16, FINGERS, LAYOUTS, PAIRS, GloveLayout, Sensor, get_layout,
     layout_for_columns, layout_for_width,
 )
 
@@ -36,7 +36,8 @@ NEIGHBOURS = {
     "pinky_ring_abduction": (("ring_mpj", "pinky_mpj"), "ring_pinky"),
 }
 
-ALL_LAYOUTS = pytest.mark.parametrize("layout", [CYBERGLOVE_18, CYBERGLOVE_22, DG5_16], ids=lambda lay: lay.name)
+ALL_LAYOUTS = pytest.mark.parametrize("layout", [CYBERGLOVE_18, CYBERGLOVE_22, CYBERGLOVE3_22, DG5_16],
+                                      ids=lambda lay: lay.name)
 
 
 def test_cyberglove_22_column_order():
@@ -63,7 +64,7 @@ def test_count_ranges():
 
 
 def test_registry_and_lookup():
-    assert set(LAYOUTS) == {"cyberglove_18", "cyberglove_22", "5dt_16"}
+    assert set(LAYOUTS) == {"cyberglove_18", "cyberglove_22", "cyberglove3_22", "5dt_16"}
     for name, layout in LAYOUTS.items():
         assert layout.name == name
         assert get_layout(name) is layout
@@ -174,9 +175,10 @@ def test_layout_for_columns_prefers_the_smallest_cyberglove():
 
 @ALL_LAYOUTS
 def test_layout_for_columns_recognises_each_layouts_own_columns(layout):
-    # A recording with exactly a layout's columns is that glove. The 5DT names are
-    # all CyberGlove names too, but in another order and on another count range.
-    assert layout_for_columns(layout.names) is layout
+    # A recording with exactly a layout's columns, reading inside its count range, is that glove.
+    # The 5DT names are all CyberGlove names too, but in another order and on another count range;
+    # the CyberGlove III has the CyberGlove II's names, told apart by the counts alone.
+    assert layout_for_columns(layout.names, counts=layout.count_range) is layout
 
 
 # -- default gains: the fallback of a sensor a recording did not move ------------------------
