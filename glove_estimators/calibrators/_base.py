@@ -129,14 +129,38 @@ class BaseCalibrator(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
         (clipped with ``out_of_range="clip"``).
         """
         index = X.index if isinstance(X, pd.DataFrame) else None
+        attrs = X.attrs if isinstance(X, pd.DataFrame) else {}
         X = validate_data(self, X, reset=True, dtype=[np.float64, np.float32], ensure_all_finite=False)
         labels = self._validate_y(y, X.shape[0], index)
-        owned = self._owned_columns(X.shape[1])
         names = getattr(self, "feature_names_in_", None)
-        layout = self._resolve_layout(None if names is None else [str(n) for n in names], X.shape[1])
+        names = None if names is None else [str(n) for n in names]
+        auto = isinstance(self.layout, str) and self.layout == "auto"
+        self._layout_of_fit = self._layout_named_by(attrs, names) if auto else None
+        owned = self._owned_columns(X.shape[1])  # the same columns under every layout the names fit
+        layout = self._resolve_layout(names, X.shape[1])
         counted = np.array([c.position for c in owned], dtype=np.intp)
+        if auto and self._layout_of_fit is None and layout is not None:
+            # Names that fit layouts of several count ranges (the CyberGlove II and III): the counts choose.
+            layout = self._resolve_layout(names, X.shape[1], X[:, counted])
+            self._layout_of_fit = layout.name
         also_read = self._neighbour_positions(owned, X.shape[1])
         return self._check_readings(X, counted, also_read, layout, index), labels, owned
+
+    def _layout_named_by(self, attrs, names):
+        """The built-in layout a frame's ``attrs["layout"]`` names (a recording's, a source's, the
+        simulator's), after checking that its columns fit it; None when it names none."""
+        named = attrs.get("layout")
+        if named is None:
+            return None
+        name = getattr(named, "name", named)
+        if not isinstance(name, str) or name not in LAYOUTS:
+            raise ValueError(f"X.attrs['layout'] is {named!r}, which is no built-in layout ({', '.join(LAYOUTS)}); "
+                             f"pass layout= the GloveLayout of the glove that recorded X")
+        foreign = [n for n in names or () if n not in LAYOUTS[name] and any(n in lay for lay in LAYOUTS.values())]
+        if foreign:
+            raise ValueError(f"X.attrs['layout'] names the {name} layout, which has no sensor {foreign[0]!r} of "
+                             f"X's columns; pass layout= the glove's layout, or drop the column")
+        return name
 
     def _validate_X(self, X):
         """Validate X for a fitted calibrator (``reset=False``) and check the readings it reads."""
@@ -232,16 +256,26 @@ class BaseCalibrator(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
 
     # -- ownership -----------------------------------------------------------
 
-    def _resolve_layout(self, names, n_features) -> GloveLayout | None:
+    def _resolve_layout(self, names, n_features, counts=None) -> GloveLayout | None:
+        """The layout of X: ``layout`` if given; with ``"auto"``, the one the fit chose from X (its
+        ``attrs["layout"]`` or its counts), else the one its column names (or width) and ``counts`` fit."""
         if isinstance(self.layout, GloveLayout) or self.layout in LAYOUTS:
             return get_layout(self.layout)
         if self.layout != "auto":
             raise ValueError(f"layout must be 'auto', a GloveLayout or one of {', '.join(LAYOUTS)}; "
                              f"got {self.layout!r}")
+        chosen = getattr(self, "_layout_of_fit", None)
+        if chosen is not None:
+            return LAYOUTS[chosen]
         if names is not None:
             known = [n for n in names if any(n in lay for lay in LAYOUTS.values())]
-            return layout_for_columns(known) if known else None
-        return layout_for_width(n_features)
+            return layout_for_columns(known, counts) if known else None
+        return layout_for_width(n_features, counts)
+
+    def _fit_layout(self, n_features):
+        """:meth:`_resolve_layout` for the X being fitted."""
+        names = getattr(self, "feature_names_in_", None)
+        return self._resolve_layout(None if names is None else [str(n) for n in names], n_features)
 
     def _owned_columns(self, n_features) -> list[OwnedColumn]:
         """Which columns this calibrator converts: its family's, as GloveLayout.owned_by says."""
@@ -378,6 +412,35 @@ def _refuse_misaligned_labels(x_index, y_index):
         f"row {row} (X: {_shown(xs[row])}, y: {_shown(ys[row])}). Each label row must describe the row of X at the same "
         f"position: take X and y from one recording and select rows of both with the same mask, or align y with "
         f"y.loc[X.index]")
+
+
+def count_unit_of(layout: GloveLayout | None) -> float:
+    """One count of an 8-bit glove in the layout's counts (:attr:`GloveLayout.count_unit`); 1 without a layout."""
+    return layout.count_unit if layout is not None else 1.0
+
+
+def eight_bit_step(values: np.ndarray, layout: GloveLayout | None) -> float:
+    """One count of an 8-bit glove in the unit of ``values``, counts or degrees: what a threshold in reading steps
+    counts in, so that it means the same joint motion whatever the glove's resolution.
+
+    The step between the readings is one of the glove's counts when they
+    show its full resolution; ``count_unit`` of those make an 8-bit count.
+    In counts, no more than ``count_unit`` counts are taken (a 12-bit stream
+    of 8-bit values steps by 16 already); on an 8-bit glove it is the
+    reading step itself.
+
+    Examples
+    --------
+    >>> from glove_estimators import CYBERGLOVE3_22, CYBERGLOVE_22
+    >>> eight_bit_step(np.array([100.0, 101.0, 103.0]), CYBERGLOVE_22)
+    1.0
+    >>> eight_bit_step(np.array([1600.0, 1601.0, 1650.0]), CYBERGLOVE3_22)
+    16.0
+    >>> eight_bit_step(np.array([10.0, 10.0625, 20.0]), CYBERGLOVE3_22)  # degrees, after a flex calibrator
+    1.0
+    """
+    step, unit = reading_resolution(values), count_unit_of(layout)
+    return float(min(step * unit, max(step, unit)))
 
 
 def reading_resolution(values: np.ndarray) -> float:

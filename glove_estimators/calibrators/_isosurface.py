@@ -15,11 +15,11 @@ from ..maths import (
 )
 from ..protocol._labels import ZERO_MOTIONS, nominal_angles, select
 from ..protocol._steps import how_to_record
-from ._base import BaseCalibrator, CalibrationError, reading_resolution
+from ._base import BaseCalibrator, CalibrationError, count_unit_of, eight_bit_step
 
 #: Up to this many rows, transform evaluates S0 point by point in Python floats (see _transform_rows).
 _PER_POINT_UP_TO_ROWS = 4
-#: A moving finger's flex readings must span at least this many reading steps (counts).
+#: A moving finger's flex readings must span at least this many steps of an 8-bit glove (counts or degrees).
 MIN_TRAJECTORY_SPAN_IN_STEPS = 10
 #: A trajectory's robust extent: these quantiles of each reading, not its minimum and maximum.
 SPIKE_QUANTILE = 0.01
@@ -88,7 +88,8 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         The abduction columns to calibrate, by name or position. By default
         every finger abduction sensor of the layout.
     layout : str or GloveLayout, default="auto"
-        The glove layout, which names each sensor's neighbours.
+        The glove layout, which names each sensor's neighbours; ``"auto"``
+        as in :class:`~glove_estimators.LinearFlexCalibrator`.
     out_of_domain : {"clamp", "extrapolate", "nan"}, default="clamp"
         What a flex reading outside the LUT's domain gives: ``"clamp"``
         evaluates S0 at the nearest edge of the domain (the flexion the
@@ -267,7 +268,7 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         moving = {"zero_left": [0], "zero_right": [1], "zero_both": [0, 1]}[motion]
         for k in moving:
             span = np.ptp(points[:, k])
-            step = reading_resolution(points[:, k])
+            step = eight_bit_step(points[:, k], self._fit_layout(X.shape[1]))
             if span < MIN_TRAJECTORY_SPAN_IN_STEPS * step or span == 0:
                 finger = pair.split("_")[k]
                 raise CalibrationError(
@@ -292,7 +293,7 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         s0 = float(lut_lookup(surface["lut"], surface["domain"], np.median(spread[:, left]),
                               np.median(spread[:, right])))
         distance = s0 - float(np.median(spread[:, col.position]))
-        noise = max(float(np.std(spread[:, col.position])), 0.5)
+        noise = max(float(np.std(spread[:, col.position])), 0.5 * count_unit_of(self._fit_layout(X.shape[1])))
         if abs(distance) < 3.0 * noise:
             raise CalibrationError(
                 f"{col.column!r} reads the same in 'spread' as at zero abduction (within {noise:.2g} counts), so "

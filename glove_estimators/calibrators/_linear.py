@@ -12,7 +12,7 @@ from sklearn.utils._param_validation import Interval, StrOptions
 from ..hand._layouts import CYBERGLOVE_DEFAULT_GAIN
 from ..protocol._labels import nominal_angles, select
 from ..protocol._steps import how_to_move, how_to_record, motions_used_by, steps_that_move
-from ._base import BaseCalibrator, CalibrationError, CalibrationWarning, reading_resolution
+from ._base import BaseCalibrator, CalibrationError, CalibrationWarning, count_unit_of, reading_resolution
 
 #: A two-point calibration is refused when its points lie closer than this many noise deviations.
 MIN_SEPARATION_IN_NOISE = 3.0
@@ -31,14 +31,9 @@ class _Unmoved(CalibrationError):
     """The readings cannot set a sensor's line; ``on_unmoved`` decides between refusing and the fallback."""
 
 
-def _count_unit(layout):
-    """One 8-bit count in the glove's counts; 1 when the glove is not known."""
-    return layout.count_unit if layout is not None else 1.0
-
-
 def min_span(values, layout) -> float:
     """The span below which a sensor's readings count as unmoved (see :data:`MIN_SPAN_IN_STEPS`)."""
-    return MIN_SPAN_IN_STEPS * max(reading_resolution(values), _count_unit(layout))
+    return MIN_SPAN_IN_STEPS * max(reading_resolution(values), count_unit_of(layout))
 
 
 class _LinearCalibrator(BaseCalibrator):
@@ -67,10 +62,6 @@ class _LinearCalibrator(BaseCalibrator):
         self._record_ownership(owned)
         self.slope_ = np.array([slope for slope, _ in lines], dtype=np.float64)
         self.intercept_ = np.array([intercept for _, intercept in lines], dtype=np.float64)
-
-    def _fit_layout(self, n_features):
-        names = getattr(self, "feature_names_in_", None)
-        return self._resolve_layout(None if names is None else [str(n) for n in names], n_features)
 
     def _line_or_fallback(self, col, values, labels, layout, find_points, unmoved):
         """``find_points()``'s line, or, when the readings cannot set one and ``on_unmoved="warn"``, the fallback."""
@@ -193,7 +184,7 @@ class _TwoPointCalibrator(_LinearCalibrator):
         if high[0] - low[0] < 1.0:
             return None  # the postures do not move this joint: use the extremes
         readings = [float(np.median(low[2])), float(np.median(high[2]))]
-        noise = max(float(np.std(low[2])), float(np.std(high[2])), MIN_NOISE_IN_COUNTS * _count_unit(layout))
+        noise = max(float(np.std(low[2])), float(np.std(high[2])), MIN_NOISE_IN_COUNTS * count_unit_of(layout))
         if abs(readings[1] - readings[0]) < MIN_SEPARATION_IN_NOISE * noise:
             raise _Unmoved(
                 f"sensor {col.column!r}: its '{low[1]}' and '{high[1]}' readings ({readings[0]:g} and "
@@ -276,8 +267,17 @@ class LinearFlexCalibrator(_TwoPointCalibrator):
         The columns to calibrate, by name or position. By default every
         column that the layout names as a flex-type sensor.
     layout : str or GloveLayout, default="auto"
-        The glove layout. ``"auto"`` reads it from the column names, or
-        from the width of an unnamed array.
+        The glove layout, by name (``"cyberglove3_22"``) or as a
+        :class:`~glove_estimators.hand.GloveLayout`. ``"auto"`` takes the
+        layout a DataFrame's ``attrs["layout"]`` names (as
+        :func:`~glove_estimators.read_recording`, the sources and the
+        simulator set it); without one, it reads the layout from the column
+        names, or from the width of an unnamed array. Where those fit
+        layouts of several count ranges (the 8-bit ``cyberglove_22`` and the
+        12-bit ``cyberglove3_22`` share their sensors), the counts choose:
+        the first stands unless a count lies outside its range, else the one
+        whose range holds the median count. So a 12-bit session fits, while
+        a spike still falls outside the range and is refused.
     limits : dict, optional
         Per-user static constraints ``{sensor: (low, high)}`` in degrees,
         overriding :data:`~glove_estimators.hand.DEFAULT_LIMITS`.
@@ -357,6 +357,7 @@ class LinearAbductionCalibrator(_TwoPointCalibrator):
         The abduction columns to calibrate. By default the three finger
         abduction sensors of the layout.
     layout : str or GloveLayout, default="auto"
+        As in :class:`LinearFlexCalibrator`.
     limits : dict, optional
         Per-user static constraints ``{sensor: (low, high)}`` in degrees.
     quantile : float, default=0.01
@@ -410,6 +411,7 @@ class RegressionCalibrator(_LinearCalibrator):
     sensors : list of str or int, optional
         The columns to calibrate. By default every sensor of the layout.
     layout : str or GloveLayout, default="auto"
+        As in :class:`LinearFlexCalibrator`.
     limits : dict, optional
         Static constraints ``{sensor: (low, high)}`` for the fallback below.
     quantile : float, default=0.01
