@@ -52,7 +52,7 @@ import numpy as np
 import pandas as pd
 
 from .._extras import import_extra
-from ..hand._layouts import FINGERS, LAYOUTS, PAIRS, get_layout
+from ..hand._layouts import FINGERS, LAYOUTS, PAIRS, get_layout, layout_for_columns
 from ..protocol._labels import LABEL_COLUMNS, MOTIONS, LabelError, check_labels
 
 SCHEMA_VERSION = 1
@@ -143,7 +143,10 @@ def write_recording(path, X, y=None, metadata=None) -> Path:
         the empty string, which the contract reads the same way.
     metadata : dict, optional
         Merged over ``X.attrs``. ``layout`` names the glove layout; without it
-        the layout whose sensors are exactly X's columns is taken.
+        the layout whose sensors are exactly X's columns is taken, and where
+        two have those sensors (the CyberGlove I/II's ``cyberglove_22`` and
+        the CyberGlove III's ``cyberglove3_22``) the counts choose, as in
+        :func:`~glove_estimators.hand.layout_for_columns`.
         ``handedness`` defaults to the layout's, and ``sample_rate_hz`` to the
         median rate of a float time index. Everything must be JSON: strings,
         numbers, booleans, None, lists and dicts (tuples come back as lists).
@@ -455,6 +458,8 @@ def _checked_counts(X, metadata, place):
             raise place.error(f"a sensor column holds counts, as integers or floats, not {X[sensor].dtype}",
                               column=sensor)
     _check_counts_finite(X, place)
+    if named is None:  # the CyberGlove II and III share their names: the counts tell them apart
+        layout = layout_for_columns(X.columns, counts=X.to_numpy(dtype=np.float64))
     return X, layout.name
 
 
