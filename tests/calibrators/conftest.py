@@ -99,6 +99,11 @@ def session18():
 
 
 @pytest.fixture(scope="session")
+def session3_22():
+    return Session("cyberglove3_22", seed=4)
+
+
+@pytest.fixture(scope="session")
 def session5dt():
     return Session("5dt_16", seed=2)
 

@@ -397,7 +397,7 @@ def test_pipeline_orders_agree_on_the_abduction(output, composed, session22):
 # -- layouts, hands, partial and unnamed input ------------------------------------------
 
 
-@pytest.mark.parametrize("session_name", ["session18", "session5dt"])
+@pytest.mark.parametrize("session_name", ["session18", "session3_22", "session5dt"])
 def test_other_layouts_fit_and_transform(name, session_name, request, fit_calibrator):
     session = request.getfixturevalue(session_name)
     layout = get_layout(session.X.attrs["layout"])
