@@ -16,7 +16,6 @@ from glove_estimators.io.protocols import (
     usb_open_commands,
 )
 
-pytestmark = pytest.mark.skipif("cyberglove3_22" not in LAYOUTS, reason="needs the cyberglove3_22 layout")
 LAYOUT = "cyberglove3_22"
 
 

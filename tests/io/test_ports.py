@@ -5,10 +5,9 @@ import socket
 
 import pytest
 
-from glove_estimators.hand._layouts import LAYOUTS
 from glove_estimators.io import GloveError, GlovePortError, find_glove_port
 
-LAYOUTS_TO_FIND = ["cyberglove_22", "5dt_16"] + (["cyberglove3_22"] if "cyberglove3_22" in LAYOUTS else [])
+LAYOUTS_TO_FIND = ["cyberglove_22", "cyberglove3_22", "5dt_16"]
 
 
 @pytest.fixture
