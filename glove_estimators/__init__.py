@@ -37,12 +37,14 @@ _EXPORTS = {
     # hand and glove models
     "CYBERGLOVE_18": "hand",
     "CYBERGLOVE_22": "hand",
+    "CYBERGLOVE3_22": "hand",
     "DG5_16": "hand",
     "GloveLayout": "hand",
     "HandModel": "hand",
     "Sensor": "hand",
     "get_layout": "hand",
     # serial I/O
+    "CyberGlove3Source": "io",
     "CyberGloveSource": "io",
     "DG5Source": "io",
     "GloveDisconnected": "io",
@@ -50,10 +52,13 @@ _EXPORTS = {
     "GloveError": "io",
     "GloveNoisyLine": "io",
     "GloveNotPluggedIn": "io",
+    "GlovePortError": "io",
     "GloveTimeout": "io",
     "LiveCalibrator": "io",
     "MotionStep": "io",
+    "find_glove_port": "io",
     "record_session": "io",
+    "source_for_layout": "io",
     "stream_calibrated": "io",
     # recordings
     "LabelError": "recordings",
