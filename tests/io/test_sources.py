@@ -15,6 +15,9 @@ from glove_estimators.io import (
     GloveNotPluggedIn, GloveTimeout, frame_numbers, numbered_frames,
 )
 
+#: An emulated receive buffer larger than any backlog a starved reader builds in these tests.
+NO_OVERRUN = 1 << 24
+
 
 def numbers(X, layout="cyberglove_22"):
     return frame_numbers(X.to_numpy(), layout)
@@ -258,7 +261,9 @@ def test_all_typed_errors_are_glove_errors():
 # ----------------------------------------------------------- line quality
 def test_framing_faults_lose_exactly_the_damaged_records(emulator, finishes):
     faults = FaultConfig(insert_rate=0.01, drop_rate=0.01, duplicate_rate=0.01)
-    glove = emulator("cyberglove_22", frames=numbered_frames(100_000), rate_hz=480, faults=faults, seed=11)
+    # A receive buffer no busy machine fills: an overrun would drop records this test does not count.
+    glove = emulator("cyberglove_22", frames=numbered_frames(100_000), rate_hz=480, faults=faults, seed=11,
+                     receive_buffer=NO_OVERRUN)
     with CyberGloveSource(glove.url) as source:
         X = finishes(lambda: source.read(4000))
         counters = source.counters
@@ -275,7 +280,7 @@ def test_framing_faults_lose_exactly_the_damaged_records(emulator, finishes):
 
 def test_error_replies_mid_stream_are_counted_and_skipped(emulator, finishes):
     glove = emulator("cyberglove_22", frames=numbered_frames(100_000), rate_hz=480,
-                     faults=FaultConfig(error_rate=0.02, error_code="s"), seed=2)
+                     faults=FaultConfig(error_rate=0.02, error_code="s"), seed=2, receive_buffer=NO_OVERRUN)
     with CyberGloveSource(glove.url) as source:
         X = finishes(lambda: source.read(2000))
         errors = source.counters.glove_errors
