@@ -130,7 +130,7 @@ def describe_recording(path):
 
 def describe_counts_csv(path):
     X = read_counts_csv(path)
-    layout = layout_for_columns(X.columns)
+    layout = layout_for_columns(X.columns, counts=X.to_numpy(dtype=float))
     lines = [_field("file", path), _field("kind", "CSV of raw counts (no sidecar: no labels, no sample rate)"),
              _layout_line(layout), *_sensor_lines(X.columns),
              *_timing_lines(_seconds(X.index, None), len(X), None), _field("motions", "none: the file has no labels")]

@@ -207,3 +207,12 @@ def test_a_vendor_log_cut_short_gets_one_line(shared_data, tmp_path, capsys):
     status, out, err = inspect(cut, capsys)
     assert status == 1 and out == ""
     assert err.count("\n") == 1 and err.startswith("glove-calibrate inspect: error: ") and "cut.txt" in err
+
+
+def test_a_csv_of_twelve_bit_counts_reads_as_the_cyberglove_iii(tmp_path, capsys):
+    X, _ = simulate_session("cyberglove3_22", seed=1, n_repetitions=1)
+    path = tmp_path / "counts.csv"
+    X.iloc[:300].to_csv(path)
+    status, out, err = inspect(path, capsys)
+    assert status == 0, err
+    assert "cyberglove3_22" in field(out, "layout")
