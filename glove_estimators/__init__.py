@@ -55,6 +55,7 @@ _EXPORTS = {
     "MotionStep": "io",
     "record_session": "io",
     "stream_calibrated": "io",
+    "stream_to_lsl": "io",
     # recordings
     "LabelError": "recordings",
     "Recording": "recordings",

@@ -4,6 +4,7 @@ from ._emulator import (
     FaultConfig, FaultEvent, GloveEmulator, apply_framing_fault, frame_numbers, numbered_frames,
 )
 from ._live import LiveCalibrator, MotionStep, record_session, stream_calibrated
+from ._lsl import stream_to_lsl
 from ._source import (
     CyberGloveSource, DG5Source, GloveCommandError, GloveDisconnected, GloveError, GloveNoisyLine,
     GloveNotPluggedIn, GloveTimeout, SourceCounters,
@@ -15,7 +16,7 @@ from .protocols import (
 )
 
 __all__ = [
-    "LiveCalibrator", "MotionStep", "record_session", "stream_calibrated",
+    "LiveCalibrator", "MotionStep", "record_session", "stream_calibrated", "stream_to_lsl",
     "CyberGloveSource", "DG5Source", "GloveCommandError", "GloveDisconnected", "GloveError",
     "GloveNoisyLine", "GloveNotPluggedIn", "GloveTimeout", "SourceCounters",
     "FaultConfig", "FaultEvent", "GloveEmulator", "apply_framing_fault", "frame_numbers",

@@ -102,7 +102,8 @@ class LiveCalibrator:
         return X
 
 
-def stream_calibrated(source, pipeline, chunk_size: int | None = None) -> Iterator[pd.DataFrame]:
+def stream_calibrated(source, pipeline, chunk_size: int | None = None, return_meta: bool = False,
+                       ) -> Iterator[pd.DataFrame]:
     """Yield the calibrated angles of each chunk a source reads.
 
     Parameters
@@ -113,6 +114,10 @@ def stream_calibrated(source, pipeline, chunk_size: int | None = None) -> Iterat
         Fitted on the source's columns.
     chunk_size : int, optional
         Frames per chunk; None yields each batch as soon as it arrives.
+    return_meta : bool, default=False
+        Yield ``(angles, meta)`` pairs, ``meta`` being the chunk's per-frame
+        metadata (``source.read(..., return_meta=True)``: the sample index,
+        and the glove's timestamps where it sends them).
 
     Yields
     ------
@@ -132,13 +137,14 @@ def stream_calibrated(source, pipeline, chunk_size: int | None = None) -> Iterat
     ((4, 18), 'host_time')
     """
     names_out = None
-    for chunk in source.iter_chunks(chunk_size):
+    for chunk in source.iter_chunks(chunk_size, return_meta=return_meta):
+        chunk, meta = chunk if return_meta else (chunk, None)
         out = pipeline.transform(chunk)
         if not isinstance(out, pd.DataFrame):
             if names_out is None:
                 names_out = list(LiveCalibrator(pipeline).feature_names_out_)
             out = pd.DataFrame(out, index=chunk.index, columns=names_out)
-        yield out
+        yield (out, meta) if return_meta else out
 
 
 def record_session(source, steps: Iterable[MotionStep], on_step: Callable[[MotionStep], None] | None = None,
