@@ -19,6 +19,7 @@ import warnings
 from .._extras import MissingExtraError
 from .._persistence import CalibrationFileError
 from ..calibrators import DEFAULT_CHUNK_ROWS, CalibrationError
+from ..hand import LAYOUTS
 from ..io import GloveError
 from ..recordings import LabelError, RecordingError
 from ._arguments import host_port, lut_resolutions, positive_number, whole_number
@@ -126,13 +127,15 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _glove_options(command, default_time_scale):
+def _glove_options(command, default_time_scale, layout_default):
     where = command.add_mutually_exclusive_group(required=True)
-    where.add_argument("--port", help="the glove's serial port or pyserial URL (/dev/ttyUSB0, socket://host:port)")
+    where.add_argument("--port", help="the glove's serial port or pyserial URL (/dev/ttyUSB0, socket://host:port), "
+                                      "or auto to find the one port where the glove answers")
     where.add_argument("--emulate", action="store_true",
                        help="use an emulated glove on a pseudo-terminal, driven by the simulated user")
-    command.add_argument("--layout", default="cyberglove_22", choices=["cyberglove_18", "cyberglove_22"],
-                         help="emulated glove layout (default: %(default)s)")
+    command.add_argument("--layout", choices=list(LAYOUTS),
+                         help=f"the glove: which source reads the port, and the emulated glove (default: "
+                              f"{layout_default})")
     command.add_argument("--seed", type=whole_number(0), default=0, help="emulated user (default: %(default)s)")
     command.add_argument("--time-scale", type=positive_number("emulated seconds per wall second"),
                          default=default_time_scale, help="emulated seconds per wall second (default: %(default)s)")
@@ -142,13 +145,14 @@ def _glove_options(command, default_time_scale):
 
 def _add_glove_commands(add_command):
     from ._record import command_record
-    from ._stream import command_stream
+    from ._stream import LSL_WAIT_S, command_stream
 
     record = add_command("record", help="record the calibration protocol, guided and checked",
                          description="Guide a user through the calibration protocol motion by motion, check each "
                                      "one (glove answering, workspace covered, still finger still), offer to redo "
                                      "a failed one, and save the recording.")
-    _glove_options(record, default_time_scale=10.0)
+    _glove_options(record, default_time_scale=10.0,
+                   layout_default="a CyberGlove I/II, its sensor count asked of the glove; cyberglove_22 emulated")
     record.add_argument("-o", "--output", default="session.csv", help="recording to write (default: %(default)s)")
     record.add_argument("--repetitions", type=whole_number(1), default=5,
                         help="protocol repetitions, at least 1; fit cross-validates over 2 or more "
@@ -166,14 +170,22 @@ def _add_glove_commands(add_command):
 
     stream = add_command("stream", help="stream calibrated angles from a glove, live",
                          description="Read the glove, calibrate every frame and write CSV lines to stdout or a "
-                                     "file, or UDP datagrams to HOST:PORT. Ctrl-C stops.")
+                                     "file, UDP datagrams to HOST:PORT (a header naming the columns every "
+                                     "second, a sequence number in every frame), or a Lab Streaming Layer "
+                                     "outlet. Ctrl-C stops.")
     stream.add_argument("calibration", help="calibration file (.skops)")
-    _glove_options(stream, default_time_scale=1.0)
+    _glove_options(stream, default_time_scale=1.0, layout_default="the calibration file's layout")
     stream.add_argument("--units", default="deg", choices=["deg", "rad"], help="angle units (default: deg)")
     target = stream.add_mutually_exclusive_group()
     target.add_argument("-o", "--output", help="write CSV lines to this file instead of stdout")
     target.add_argument("--udp", metavar="HOST:PORT", type=host_port,
                         help="send one datagram per frame to HOST:PORT ([::1]:PORT for an IPv6 address)")
+    target.add_argument("--lsl", metavar="NAME",
+                        help="publish a Lab Streaming Layer outlet of this name (content type MoCap; needs the "
+                             "lsl extra)")
+    stream.add_argument("--lsl-wait", type=positive_number("seconds", allow_zero=True), metavar="SECONDS",
+                        help="with --lsl: seconds to wait for a consumer before streaming, 0 for none "
+                             f"(default: {LSL_WAIT_S:g})")
     stream.add_argument("--frames", type=whole_number(0), default=0,
                         help="stop after this many frames (default: 0, never)")
     stream.set_defaults(handler=command_stream)

@@ -39,8 +39,8 @@ def whole_number(minimum: int, why: str = "", allow_all_cores: bool = False):
     return convert
 
 
-def positive_number(unit: str):
-    """A type for a finite number ``> 0`` in ``unit``.
+def positive_number(unit: str, allow_zero: bool = False):
+    """A type for a finite number ``> 0`` in ``unit`` (``>= 0`` with ``allow_zero``).
 
     Examples
     --------
@@ -50,14 +50,18 @@ def positive_number(unit: str):
     Traceback (most recent call last):
     ...
     argparse.ArgumentTypeError: expected a positive number of Hz, got '0'
+    >>> positive_number("seconds", allow_zero=True)("0")
+    0.0
     """
+    wanted = "a number >= 0" if allow_zero else "a positive number"
+
     def convert(text):
         try:
             value = float(text)
         except ValueError:
             value = math.nan
-        if not (math.isfinite(value) and value > 0):
-            raise argparse.ArgumentTypeError(f"expected a positive number of {unit}, got {text!r}")
+        if not (math.isfinite(value) and (value > 0 or (allow_zero and value == 0))):
+            raise argparse.ArgumentTypeError(f"expected {wanted} of {unit}, got {text!r}")
         return value
 
     convert.__name__ = "positive number"

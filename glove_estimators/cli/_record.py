@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import inspect
 import itertools
 import sys
 from pathlib import Path
@@ -12,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from ..hand._layouts import FINGERS, PAIR_SENSORS
-from ..io import CyberGloveSource, GloveEmulator, record_session
+from ..io import GloveEmulator, record_session
 from ..protocol import MotionStep, ProtocolTiming, motion_steps
 from ..recordings import RecordingError, recording_paths, write_recording
 from ..simulation import GloveSimulator
@@ -173,22 +174,44 @@ def _read_with_progress(source, n_frames):
 @contextlib.contextmanager
 def open_glove(port=None, emulate=False, layout="cyberglove_22", seed=0, time_scale=10.0, mistakes=(),
                wedge_deg=25.0, rate_hz=100.0, n_repetitions=1):
-    """A source on ``port``, or on an emulated glove driven by a simulated user; yields ``(source, perform)``."""
+    """A source on ``port``, or on an emulated glove driven by a simulated user; yields ``(source, perform)``.
+
+    The source is the one ``layout`` names (a CyberGlove I/II when None, its
+    sensor count asked of the glove); ``port="auto"`` finds the glove's port.
+    """
     if port and emulate:
         raise CommandError("give either --port or --emulate, not both")
     if not port and not emulate:
-        raise CommandError("say where the glove is: --port /dev/ttyUSB0 (or any pyserial URL), or --emulate")
+        raise CommandError("say where the glove is: --port /dev/ttyUSB0 (or any pyserial URL, or auto), or --emulate")
     if port:
-        with CyberGloveSource(port, rate_hz=rate_hz) as source:
+        if port == "auto":
+            from ..io import find_glove_port
+
+            port = find_glove_port(layout=layout)
+            log(f"found the glove on {port}")
+        with _open_source(port, layout, rate_hz) as source:
             yield source, None
         return
+    layout = layout or "cyberglove_22"
     simulator = GloveSimulator(layout, seed=seed, sample_rate_hz=rate_hz)
     with GloveEmulator(layout, rate_hz=simulator.sample_rate_hz, time_scale=time_scale) as glove:
         user = EmulatedUser(glove, simulator, wedge_deg=wedge_deg, mistakes=mistakes, n_repetitions=n_repetitions)
         user.perform(MotionStep("flat", 1))
-        with CyberGloveSource(glove.url, rate_hz=rate_hz) as source:
+        with _open_source(glove.url, layout, rate_hz) as source:
             log(f"emulated {layout} glove on {glove.url} (time x{time_scale:g})")
             yield source, user.perform
+
+
+def _open_source(url, layout, rate_hz):
+    """The source class ``layout`` names, opened on ``url`` at ``rate_hz`` where the glove takes a rate."""
+    try:
+        from ..io import source_for_layout
+    except ImportError:  # TEMPORARY, until branch emulator lands source_for_layout: the CyberGlove I/II source
+        from ..io import CyberGloveSource as source_class
+    else:
+        source_class = source_for_layout(layout or "cyberglove_22")
+    options = {"rate_hz": rate_hz} if "rate_hz" in inspect.signature(source_class).parameters else {}
+    return source_class(url, layout=layout, **options)
 
 
 def command_record(args):

@@ -1,20 +1,38 @@
-"""``glove-calibrate stream``: calibrated angles from a live glove, to a terminal, a file or UDP."""
+"""``glove-calibrate stream``: calibrated angles from a live glove, to a terminal, a file, UDP or LSL."""
 
 from __future__ import annotations
 
+import contextlib
 import socket
 import sys
+import time
 
 import numpy as np
 
 from .._persistence import load
 from ..io import MotionStep, stream_calibrated
-from ._commands import CommandError, check_output_file, log
+from ..io._lsl import import_pylsl, stream_to_lsl
+from ._commands import CommandError, UsageError, check_output_file, log
 from ._record import open_glove
+
+#: Seconds between two header datagrams of a UDP stream.
+UDP_HEADER_INTERVAL_S = 1.0
+#: Seconds ``--lsl`` waits for a consumer unless told.
+LSL_WAIT_S = 10.0
+
+
+def _csv_line(host_time, values) -> str:
+    return f"{host_time:.6f}," + ",".join(f"{v:.4f}" for v in values)
 
 
 class UdpSink:
-    """One datagram per frame: the CSV line of that frame, for a VR engine or a robot.
+    """Datagrams for a VR engine or a robot: a header naming the columns, then one numbered datagram per frame.
+
+    The header, ``#units=deg,seq,host_time,<name>,...``, goes before the
+    first frame and again every :data:`UDP_HEADER_INTERVAL_S` seconds, so a
+    receiver that starts late learns the columns within a second. Each frame
+    is ``<seq>,<host_time>,<value>,...``, its sequence number counting the
+    frames from 0: a gap says how many datagrams were lost.
 
     The host is resolved and the route checked when the sink opens, so a
     wrong address fails before the glove is opened. A receiver that is not
@@ -22,7 +40,10 @@ class UdpSink:
     counts the refusals the network reports.
     """
 
-    def __init__(self, host: str, port: int):
+    def __init__(self, host: str, port: int, columns=(), units: str = "deg"):
+        self.header = ",".join([f"#units={units}", "seq", "host_time", *map(str, columns)])
+        self.sequence = 0
+        self._header_sent_at = None
         self.target = f"[{host}]:{port}" if ":" in host else f"{host}:{port}"
         try:
             found = socket.getaddrinfo(host, port, type=socket.SOCK_DGRAM)
@@ -41,7 +62,18 @@ class UdpSink:
                                f"address and this machine's network") from None
         self.refused = 0
 
-    def write(self, line: str):
+    def start(self) -> None:
+        """Nothing to send yet: the header goes with the first frame."""
+
+    def write_frame(self, host_time: float, values) -> None:
+        now = time.monotonic()
+        if self._header_sent_at is None or now - self._header_sent_at >= UDP_HEADER_INTERVAL_S:
+            self._send(self.header)
+            self._header_sent_at = now
+        self._send(f"{self.sequence}," + _csv_line(host_time, values))
+        self.sequence += 1
+
+    def _send(self, line: str):
         try:
             self.socket.send(line.encode("ascii"))
         except ConnectionRefusedError:
@@ -59,11 +91,18 @@ class UdpSink:
 
 
 class TextSink:
-    def __init__(self, handle, close_it):
-        self.handle, self.close_it = handle, close_it
+    """CSV lines: a header naming the columns, then one line per frame."""
 
-    def write(self, line: str):
-        self.handle.write(line + "\n")
+    def __init__(self, handle, close_it, columns=()):
+        self.handle, self.close_it = handle, close_it
+        self.header = ",".join(["host_time", *map(str, columns)])
+
+    def start(self) -> None:
+        """Write the header, once the glove answers."""
+        self.handle.write(self.header + "\n")
+
+    def write_frame(self, host_time: float, values) -> None:
+        self.handle.write(_csv_line(host_time, values) + "\n")
 
     def close(self):
         try:
@@ -74,27 +113,31 @@ class TextSink:
 
 
 def command_stream(args):
+    if args.lsl_wait is not None and not args.lsl:
+        raise UsageError("--lsl-wait waits for a Lab Streaming Layer consumer; use it with --lsl NAME")
+    if args.lsl:
+        import_pylsl()  # a missing extra is said before the glove is opened
     output = check_output_file(args.output) if args.output else None
-    pipeline = load(args.calibration)
+    pipeline, info = load(args.calibration, return_metadata=True)
+    layout = args.layout or info.get("layout")
+    if args.lsl:
+        return _stream_lsl(args, pipeline, info, layout)
+    columns = pipeline.get_feature_names_out()
     if args.udp:
-        sink = UdpSink(*args.udp)
+        sink = UdpSink(*args.udp, columns=columns, units=args.units)
     elif output:
-        sink = TextSink(open(output, "w", encoding="ascii"), close_it=True)
+        sink = TextSink(open(output, "w", encoding="ascii"), close_it=True, columns=columns)
     else:
-        sink = TextSink(sys.stdout, close_it=False)
+        sink = TextSink(sys.stdout, close_it=False, columns=columns)
     sent = 0
     try:
-        with open_glove(args.port, args.emulate, args.layout, args.seed, args.time_scale, (), 25.0,
-                        args.rate) as (source, perform):
-            if perform is not None:
-                perform(MotionStep("free", 1))
-            if not args.udp:
-                sink.write(",".join(["host_time", *map(str, pipeline.get_feature_names_out())]))
+        with _glove(args, layout) as source:
+            sink.start()
             log(f"streaming {args.units} from {source.layout.model}; Ctrl-C stops")
             for chunk in stream_calibrated(source, pipeline):
                 values = np.deg2rad(chunk.to_numpy()) if args.units == "rad" else chunk.to_numpy()
-                for time, row in zip(chunk.index, values, strict=True):
-                    sink.write(f"{time:.6f}," + ",".join(f"{v:.4f}" for v in row))
+                for host_time, row in zip(chunk.index, values, strict=True):
+                    sink.write_frame(host_time, row)
                     sent += 1
                     if sent == args.frames:
                         break
@@ -104,5 +147,28 @@ def command_stream(args):
         pass
     finally:
         sink.close()
+    log(f"stopped after {sent} frames")
+    return 0
+
+
+@contextlib.contextmanager
+def _glove(args, layout):
+    """The source of ``--port``/``--emulate``, the emulated user moving freely."""
+    with open_glove(args.port, args.emulate, layout, args.seed, args.time_scale, (), 25.0, args.rate) as (
+            source, perform):
+        if perform is not None:
+            perform(MotionStep("free", 1))
+        yield source
+
+
+def _stream_lsl(args, pipeline, info, layout):
+    wait_s = LSL_WAIT_S if args.lsl_wait is None else args.lsl_wait
+    try:
+        with _glove(args, layout) as source:
+            sent = stream_to_lsl(source, pipeline, args.lsl, units=args.units, n_frames=args.frames or None,
+                                 rate_hz=args.rate, metadata=info, wait_s=wait_s, log=log)
+    except KeyboardInterrupt:
+        log("stopped")
+        return 0
     log(f"stopped after {sent} frames")
     return 0

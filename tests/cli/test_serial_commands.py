@@ -100,7 +100,7 @@ def test_stream_in_radians_to_stdout(calibration, capsys):
     assert np.abs(values).max() < 4.0
 
 
-def test_stream_sends_one_udp_datagram_per_frame(calibration):
+def test_stream_sends_one_udp_datagram_per_frame_after_a_header(calibration):
     receiver = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     receiver.bind(("127.0.0.1", 0))
     receiver.settimeout(20)
@@ -109,7 +109,7 @@ def test_stream_sends_one_udp_datagram_per_frame(calibration):
 
     def listen():
         try:
-            while len(received) < 30:
+            while sum(not datagram.startswith("#") for datagram in received) < 30:
                 received.append(receiver.recv(65536).decode("ascii"))
         except OSError:
             pass
@@ -120,8 +120,9 @@ def test_stream_sends_one_udp_datagram_per_frame(calibration):
                  "--time-scale", "5"]) == 0
     listener.join(timeout=20)
     receiver.close()
-    assert len(received) == 30
-    assert all(len(datagram.split(",")) == 1 + 22 for datagram in received)
+    frames = [datagram for datagram in received if not datagram.startswith("#")]
+    assert received[0].startswith("#units=deg,seq,host_time,") and len(frames) == 30
+    assert all(len(datagram.split(",")) == 2 + 22 for datagram in frames)
 
 
 def test_stream_refuses_a_bad_udp_target_and_a_missing_port(calibration, capsys):
