@@ -187,7 +187,7 @@ def open_glove(port=None, emulate=False, layout="cyberglove_22", seed=0, time_sc
         if port == "auto":
             from ..io import find_glove_port
 
-            port = find_glove_port(layout=layout)
+            port = find_glove_port(layout=layout or "cyberglove_22")
             log(f"found the glove on {port}")
         with _open_source(port, layout, rate_hz) as source:
             yield source, None

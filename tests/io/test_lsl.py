@@ -99,3 +99,28 @@ def test_bad_arguments_and_a_missing_pylsl_say_what_to_do(session, monkeypatch):
         monkeypatch.setitem(sys.modules, "pylsl", None)  # what an environment without the extra sees
         with pytest.raises(MissingExtraError, match=r"pip install 'glove_estimators\[lsl\]'"):
             stream_to_lsl(source, pipeline, "x")
+
+
+@pytest.mark.skipif(not hasattr(__import__("glove_estimators.io").io, "CyberGlove3Source"),
+                    reason="needs CyberGlove3Source and its emulator (branch emulator, not merged here yet)")
+def test_a_cyberglove3s_own_clock_spaces_the_lsl_samples(session):
+    from glove_estimators.io import CyberGlove3Source
+
+    pipeline, free = session
+    counts = np.rint(free.to_numpy() * 16)  # the same motion in 12-bit counts
+    pipeline3 = comparison_pipelines(lut_resolution=16, layout="cyberglove3_22")["linear"].fit(
+        *GloveSimulator("cyberglove3_22", seed=3, sample_rate_hz=RATE_HZ).record_session(n_repetitions=1))
+    name, n_frames = f"glove-test-{uuid.uuid4().hex[:8]}", 60
+
+    def publish():
+        with GloveEmulator("cyberglove3_22", frames=counts, rate_hz=RATE_HZ, time_scale=2) as glove, \
+                CyberGlove3Source(glove.url, rate_hz=RATE_HZ) as source:
+            return stream_to_lsl(source, pipeline3, name, n_frames=n_frames, wait_s=120)
+
+    published = run_in_thread(publish)
+    samples, stamps, info = receive(name, n_frames)
+    assert published() == n_frames and info["acquisition"]["layout"] == "cyberglove3_22"
+    matching_rows(samples, np.asarray(pipeline3.transform(pd.DataFrame(counts, columns=pipeline3.feature_names_in_))))
+    steps = np.diff(stamps)
+    # The glove's sample clock, not the host's reads: consecutive samples one period apart (none earlier).
+    assert np.all(steps >= 0) and np.isclose(np.median(steps), 1 / RATE_HZ, atol=1e-6)
