@@ -9,6 +9,7 @@ import pytest
 
 from glove_estimators import MissingExtraError, comparison_pipelines
 from glove_estimators.io import CyberGloveSource, GloveEmulator, stream_to_lsl
+from glove_estimators.hand import LAYOUTS
 from glove_estimators.io._lsl import _LslClock
 from glove_estimators.simulation import GloveSimulator
 from tests.io.lsl_consumer import matching_rows, receive, run_in_thread
@@ -101,26 +102,28 @@ def test_bad_arguments_and_a_missing_pylsl_say_what_to_do(session, monkeypatch):
             stream_to_lsl(source, pipeline, "x")
 
 
-@pytest.mark.skipif(not hasattr(__import__("glove_estimators.io").io, "CyberGlove3Source"),
-                    reason="needs CyberGlove3Source and its emulator (branch emulator, not merged here yet)")
-def test_a_cyberglove3s_own_clock_spaces_the_lsl_samples(session):
+@pytest.mark.skipif(not hasattr(__import__("glove_estimators.io").io, "CyberGlove3Source")
+                    or "cyberglove3_22" not in LAYOUTS,
+                    reason="needs CyberGlove3Source with its emulator (branch emulator) and the cyberglove3_22 "
+                           "layout (branch bit12), not merged here yet")
+def test_a_cyberglove3s_own_clock_spaces_the_lsl_samples():
     from glove_estimators.io import CyberGlove3Source
 
-    pipeline, free = session
-    counts = np.rint(free.to_numpy() * 16)  # the same motion in 12-bit counts
-    pipeline3 = comparison_pipelines(lut_resolution=16, layout="cyberglove3_22")["linear"].fit(
-        *GloveSimulator("cyberglove3_22", seed=3, sample_rate_hz=RATE_HZ).record_session(n_repetitions=1))
+    X, y = GloveSimulator("cyberglove3_22", seed=3, sample_rate_hz=RATE_HZ).record_session(n_repetitions=1)
+    pipeline3 = comparison_pipelines(lut_resolution=16)["linear"].fit(X, y)
+    counts = X[(y["motion"] == "free").to_numpy()]
     name, n_frames = f"glove-test-{uuid.uuid4().hex[:8]}", 60
 
     def publish():
-        with GloveEmulator("cyberglove3_22", frames=counts, rate_hz=RATE_HZ, time_scale=2) as glove, \
+        # Real time: the glove's clock runs at the host's pace, as a real glove's does.
+        with GloveEmulator("cyberglove3_22", frames=counts, rate_hz=RATE_HZ, time_scale=1) as glove, \
                 CyberGlove3Source(glove.url, rate_hz=RATE_HZ) as source:
             return stream_to_lsl(source, pipeline3, name, n_frames=n_frames, wait_s=120)
 
     published = run_in_thread(publish)
     samples, stamps, info = receive(name, n_frames)
     assert published() == n_frames and info["acquisition"]["layout"] == "cyberglove3_22"
-    matching_rows(samples, np.asarray(pipeline3.transform(pd.DataFrame(counts, columns=pipeline3.feature_names_in_))))
+    matching_rows(samples, np.asarray(pipeline3.transform(counts)))
     steps = np.diff(stamps)
     # The glove's sample clock, not the host's reads: consecutive samples one period apart (none earlier).
     assert np.all(steps >= 0) and np.isclose(np.median(steps), 1 / RATE_HZ, atol=1e-6)
