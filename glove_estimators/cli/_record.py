@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from ..hand._layouts import FINGERS, PAIR_SENSORS
-from ..io import GloveEmulator, record_session
+from ..io import GloveEmulator, find_glove_port, record_session, source_for_layout
 from ..protocol import MotionStep, ProtocolTiming, motion_steps
 from ..recordings import RecordingError, recording_paths, write_recording
 from ..simulation import GloveSimulator
@@ -185,8 +185,6 @@ def open_glove(port=None, emulate=False, layout="cyberglove_22", seed=0, time_sc
         raise CommandError("say where the glove is: --port /dev/ttyUSB0 (or any pyserial URL, or auto), or --emulate")
     if port:
         if port == "auto":
-            from ..io import find_glove_port
-
             port = find_glove_port(layout=layout or "cyberglove_22")
             log(f"found the glove on {port}")
         with _open_source(port, layout, rate_hz) as source:
@@ -204,12 +202,7 @@ def open_glove(port=None, emulate=False, layout="cyberglove_22", seed=0, time_sc
 
 def _open_source(url, layout, rate_hz):
     """The source class ``layout`` names, opened on ``url`` at ``rate_hz`` where the glove takes a rate."""
-    try:
-        from ..io import source_for_layout
-    except ImportError:  # TEMPORARY, until branch emulator lands source_for_layout: the CyberGlove I/II source
-        from ..io import CyberGloveSource as source_class
-    else:
-        source_class = source_for_layout(layout or "cyberglove_22")
+    source_class = source_for_layout(layout or "cyberglove_22")
     options = {"rate_hz": rate_hz} if "rate_hz" in inspect.signature(source_class).parameters else {}
     return source_class(url, layout=layout, **options)
 

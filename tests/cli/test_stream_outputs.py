@@ -27,7 +27,8 @@ def calibration(tmp_path_factory):
     path = save(pipeline, tmp_path_factory.mktemp("calibration") / "ada.skops",
                 metadata={"user": "ada", "method": "isosurface", "fitted_at": "2026-12-16T04:00:00+00:00"})
     free = X[(y["motion"] == "free").to_numpy()]
-    return path, pipeline, np.asarray(pipeline.transform(free))
+    flat = X[((y["motion"] == "flat") & (y["repetition"] == 0)).to_numpy()]
+    return path, pipeline, np.asarray(pipeline.transform(free)), np.asarray(pipeline.transform(flat))
 
 
 def _receive_datagrams(receiver, n_frames):
@@ -41,7 +42,7 @@ def _receive_datagrams(receiver, n_frames):
 
 
 def test_udp_sends_a_header_then_numbered_frames_with_the_transform_values(calibration):
-    path, pipeline, expected = calibration
+    path, pipeline, expected, flat = calibration
     receiver = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     receiver.bind(("127.0.0.1", 0))
     receiver.settimeout(RECEIVE_TIMEOUT_S)
@@ -58,9 +59,16 @@ def test_udp_sends_a_header_then_numbered_frames_with_the_transform_values(calib
     frames = [d.split(",") for d in datagrams if not d.startswith("#")]
     assert [int(frame[0]) for frame in frames] == list(range(40))  # consecutive: nothing lost
     values = np.array([[float(v) for v in frame[2:]] for frame in frames])
-    # The datagrams carry 4 decimals; the nearest looped row of the transform is the one sent.
-    rows = np.abs(values[:, None, :] - expected[None, :, :]).max(axis=2).argmin(axis=1)
-    np.testing.assert_allclose(values, expected[rows], atol=5e-5)
+
+    def distances(rows):  # the datagrams carry 4 decimals: the nearest row of the transform is the one sent
+        return np.abs(values[:, None, :] - rows[None, :, :]).max(axis=2)
+
+    # The emulated user holds the hand flat until the stream starts, so a few flat frames may come first.
+    first_free = int(np.argmax(distances(flat).min(axis=1) > 5e-5))
+    assert first_free < 10
+    values = values[first_free:]
+    assert distances(expected).min(axis=1).max() <= 5e-5
+    rows = distances(expected).argmin(axis=1)
     assert np.all(np.diff(rows) % len(expected) == 1)
 
 
@@ -86,7 +94,7 @@ def test_the_udp_header_is_sent_again_every_second(monkeypatch):
 
 def test_stream_lsl_delivers_every_frame_to_a_listening_inlet(calibration, capsys):
     pytest.importorskip("pylsl")
-    path, pipeline, expected = calibration
+    path, pipeline, expected, flat = calibration
     name = f"glove-cli-{uuid.uuid4().hex[:8]}"
     streamed = run_in_thread(main, ["stream", str(path), "--emulate", "--lsl", name, "--frames", "40",
                                     "--lsl-wait", "120", "--time-scale", "2", "--units", "rad"])
@@ -100,7 +108,11 @@ def test_stream_lsl_delivers_every_frame_to_a_listening_inlet(calibration, capsy
     assert (calibration_info["user"], calibration_info["method"], calibration_info["fitted_at"]) == (
         "ada", "isosurface", "2026-12-16T04:00:00+00:00")
     assert calibration_info["layout"] == "cyberglove_22"
-    matching_rows(samples, np.deg2rad(expected))
+    # As over UDP, a few frames of the flat hand held before the stream started may come first.
+    held = (samples[:, None, :] == np.deg2rad(flat)[None, :, :]).all(axis=2).any(axis=1)
+    first_free = int(np.argmax(~held))
+    assert first_free < 10
+    matching_rows(samples[first_free:], np.deg2rad(expected))
     err = capsys.readouterr().err
     assert "a consumer is listening" in err and "stopped after 40 frames" in err
 
