@@ -4,25 +4,16 @@ import numpy as np
 import pandas as pd
 import pytest
 
-import glove_estimators.io as glove_io
 from glove_estimators import comparison_pipelines, save
 from glove_estimators.cli import main
-from glove_estimators.hand import LAYOUTS
 from glove_estimators.cli._record import _open_source
+from glove_estimators.hand import LAYOUTS
 from glove_estimators.io import CyberGloveSource, DG5Source, GloveEmulator
 from glove_estimators.recordings import read_recording
 from glove_estimators.simulation import GloveSimulator
 
-needs_source_for_layout = pytest.mark.skipif(
-    not hasattr(glove_io, "source_for_layout"),
-    reason="needs glove_estimators.io.source_for_layout (branch emulator, not merged here yet)")
-needs_find_glove_port = pytest.mark.skipif(
-    not hasattr(glove_io, "find_glove_port"),
-    reason="needs glove_estimators.io.find_glove_port (branch emulator, not merged here yet)")
 needs_cyberglove3 = pytest.mark.skipif(
-    "cyberglove3_22" not in LAYOUTS or not hasattr(glove_io, "CyberGlove3Source"),
-    reason="needs the cyberglove3_22 layout (branch bit12) and CyberGlove3Source with its emulator (branch "
-           "emulator), not merged here yet")
+    "cyberglove3_22" not in LAYOUTS, reason="needs the cyberglove3_22 layout (branch bit12, not merged here yet)")
 
 
 def test_the_layout_choices_are_the_built_in_layouts(capsys):
@@ -48,7 +39,6 @@ def test_a_cyberglove_without_a_layout_is_asked_its_sensor_count():
         assert source.read(3).shape == (3, 18)
 
 
-@needs_source_for_layout
 def test_the_layout_names_the_source_class():
     with GloveEmulator("5dt_16", time_scale=10) as glove, _open_source(glove.url, "5dt_16", 100.0) as source:
         assert isinstance(source, DG5Source) and source.read(2).shape == (2, 16)
@@ -57,7 +47,6 @@ def test_the_layout_names_the_source_class():
         assert isinstance(source, CyberGloveSource) and source.rate_hz == 50.0
 
 
-@needs_find_glove_port
 def test_port_auto_without_a_glove_is_one_line_naming_the_candidates(tmp_path, capsys):
     # This machine has no glove on a serial port: auto finds none and says so, listing what it tried.
     status = main(["record", "--port", "auto", "--yes", "-o", str(tmp_path / "s.csv")])
