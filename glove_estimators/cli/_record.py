@@ -227,9 +227,12 @@ def command_record(args):
         if perform is None and not args.yes:
             input("Put the glove on, then press Enter to start ...")
         X, y = guided_recording(source, steps, args.wedge_deg, ask=ask, perform=perform)
+        # A CyberGlove III says nothing about itself; a 5DT's info is a packet, kept as text.
+        info = getattr(source, "info", None)
         metadata = {"layout": source.layout.name, "handedness": source.layout.handedness,
-                    "glove_model": source.layout.model, "glove_info": source.info, "wedge_deg": args.wedge_deg,
-                    "sample_rate_hz": args.rate, "frames_dropped": source.counters.records_dropped}
+                    "glove_model": source.layout.model, "glove_info": None if info is None else str(info),
+                    "wedge_deg": args.wedge_deg, "sample_rate_hz": args.rate,
+                    "frames_dropped": source.counters.records_dropped}
     # Frames read together share a host receive time; the recording keeps the glove's sample clock instead.
     X.index = pd.Index(np.arange(len(X)) / args.rate, name="time_s")
     y.index = X.index
