@@ -2,7 +2,6 @@
 
 import numpy as np
 import pandas as pd
-import pytest
 
 from glove_estimators import comparison_pipelines, save
 from glove_estimators.cli import main
@@ -11,10 +10,6 @@ from glove_estimators.hand import LAYOUTS
 from glove_estimators.io import CyberGloveSource, DG5Source, GloveEmulator
 from glove_estimators.recordings import read_recording
 from glove_estimators.simulation import GloveSimulator
-
-needs_cyberglove3 = pytest.mark.skipif(
-    "cyberglove3_22" not in LAYOUTS, reason="needs the cyberglove3_22 layout (branch bit12, not merged here yet)")
-
 
 def test_the_layout_choices_are_the_built_in_layouts(capsys):
     assert main(["record", "--emulate", "--layout", "cyberglove_99", "--yes"]) == 2
@@ -54,7 +49,6 @@ def test_port_auto_without_a_glove_is_one_line_naming_the_candidates(tmp_path, c
     assert status == 1 and len(err.splitlines()) == 1 and "glove-calibrate record: error:" in err
 
 
-@needs_cyberglove3
 def test_record_and_stream_a_cyberglove3_end_to_end(tmp_path, capsys):
     out = tmp_path / "s3.csv"
     assert main(["record", "--emulate", "--layout", "cyberglove3_22", "--repetitions", "1", "--yes",

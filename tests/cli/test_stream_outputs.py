@@ -1,7 +1,6 @@
 """stream's outputs against real receivers on this machine: UDP datagrams on 127.0.0.1, an LSL inlet."""
 
 import socket
-import threading
 import uuid
 
 import numpy as np

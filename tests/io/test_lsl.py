@@ -9,7 +9,6 @@ import pytest
 
 from glove_estimators import MissingExtraError, comparison_pipelines
 from glove_estimators.io import CyberGlove3Source, CyberGloveSource, GloveEmulator, stream_to_lsl
-from glove_estimators.hand import LAYOUTS
 from glove_estimators.io._lsl import _LslClock
 from glove_estimators.simulation import GloveSimulator
 from tests.io.lsl_consumer import matching_rows, receive, run_in_thread
@@ -102,8 +101,6 @@ def test_bad_arguments_and_a_missing_pylsl_say_what_to_do(session, monkeypatch):
             stream_to_lsl(source, pipeline, "x")
 
 
-@pytest.mark.skipif("cyberglove3_22" not in LAYOUTS,
-                    reason="needs the cyberglove3_22 layout (branch bit12, not merged here yet)")
 def test_a_cyberglove3s_own_clock_spaces_the_lsl_samples():
     X, y = GloveSimulator("cyberglove3_22", seed=3, sample_rate_hz=RATE_HZ).record_session(n_repetitions=1)
     pipeline3 = comparison_pipelines(lut_resolution=16)["linear"].fit(X, y)
