@@ -1,4 +1,4 @@
-"""Serial I/O: glove protocol parsers, a glove emulator, serial sources, live calibration."""
+"""Serial I/O: glove protocol parsers, a glove emulator, serial sources, live calibration and its LSL outlet."""
 
 from ._emulator import (
     FaultConfig, FaultEvent, GloveEmulator, apply_framing_fault, frame_numbers, numbered_frames,
