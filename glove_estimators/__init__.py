@@ -60,6 +60,7 @@ _EXPORTS = {
     "record_session": "io",
     "source_for_layout": "io",
     "stream_calibrated": "io",
+    "stream_to_lsl": "io",
     # recordings
     "LabelError": "recordings",
     "Recording": "recordings",

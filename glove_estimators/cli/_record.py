@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import inspect
 import itertools
 import sys
 from pathlib import Path
@@ -12,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from ..hand._layouts import FINGERS, PAIR_SENSORS
-from ..io import CyberGloveSource, GloveEmulator, record_session
+from ..io import GloveEmulator, find_glove_port, record_session, source_for_layout
 from ..protocol import MotionStep, ProtocolTiming, motion_steps
 from ..recordings import RecordingError, recording_paths, write_recording
 from ..simulation import GloveSimulator
@@ -173,22 +174,37 @@ def _read_with_progress(source, n_frames):
 @contextlib.contextmanager
 def open_glove(port=None, emulate=False, layout="cyberglove_22", seed=0, time_scale=10.0, mistakes=(),
                wedge_deg=25.0, rate_hz=100.0, n_repetitions=1):
-    """A source on ``port``, or on an emulated glove driven by a simulated user; yields ``(source, perform)``."""
+    """A source on ``port``, or on an emulated glove driven by a simulated user; yields ``(source, perform)``.
+
+    The source is the one ``layout`` names (a CyberGlove I/II when None, its
+    sensor count asked of the glove); ``port="auto"`` finds the glove's port.
+    """
     if port and emulate:
         raise CommandError("give either --port or --emulate, not both")
     if not port and not emulate:
-        raise CommandError("say where the glove is: --port /dev/ttyUSB0 (or any pyserial URL), or --emulate")
+        raise CommandError("say where the glove is: --port /dev/ttyUSB0 (or any pyserial URL, or auto), or --emulate")
     if port:
-        with CyberGloveSource(port, rate_hz=rate_hz) as source:
+        if port == "auto":
+            port = find_glove_port(layout=layout or "cyberglove_22")
+            log(f"found the glove on {port}")
+        with _open_source(port, layout, rate_hz) as source:
             yield source, None
         return
+    layout = layout or "cyberglove_22"
     simulator = GloveSimulator(layout, seed=seed, sample_rate_hz=rate_hz)
     with GloveEmulator(layout, rate_hz=simulator.sample_rate_hz, time_scale=time_scale) as glove:
         user = EmulatedUser(glove, simulator, wedge_deg=wedge_deg, mistakes=mistakes, n_repetitions=n_repetitions)
         user.perform(MotionStep("flat", 1))
-        with CyberGloveSource(glove.url, rate_hz=rate_hz) as source:
+        with _open_source(glove.url, layout, rate_hz) as source:
             log(f"emulated {layout} glove on {glove.url} (time x{time_scale:g})")
             yield source, user.perform
+
+
+def _open_source(url, layout, rate_hz):
+    """The source class ``layout`` names, opened on ``url`` at ``rate_hz`` where the glove takes a rate."""
+    source_class = source_for_layout(layout or "cyberglove_22")
+    options = {"rate_hz": rate_hz} if "rate_hz" in inspect.signature(source_class).parameters else {}
+    return source_class(url, layout=layout, **options)
 
 
 def command_record(args):
@@ -211,9 +227,12 @@ def command_record(args):
         if perform is None and not args.yes:
             input("Put the glove on, then press Enter to start ...")
         X, y = guided_recording(source, steps, args.wedge_deg, ask=ask, perform=perform)
+        # A CyberGlove III says nothing about itself; a 5DT's info is a packet, kept as text.
+        info = getattr(source, "info", None)
         metadata = {"layout": source.layout.name, "handedness": source.layout.handedness,
-                    "glove_model": source.layout.model, "glove_info": source.info, "wedge_deg": args.wedge_deg,
-                    "sample_rate_hz": args.rate, "frames_dropped": source.counters.records_dropped}
+                    "glove_model": source.layout.model, "glove_info": None if info is None else str(info),
+                    "wedge_deg": args.wedge_deg, "sample_rate_hz": args.rate,
+                    "frames_dropped": source.counters.records_dropped}
     # Frames read together share a host receive time; the recording keeps the glove's sample clock instead.
     X.index = pd.Index(np.arange(len(X)) / args.rate, name="time_s")
     y.index = X.index

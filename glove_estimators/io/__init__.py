@@ -1,10 +1,11 @@
-"""Serial I/O: glove protocol parsers, a glove emulator, serial sources, live calibration."""
+"""Serial I/O: glove protocol parsers, a glove emulator, serial sources, live calibration and its LSL outlet."""
 
 from ._emulator import (
     FaultConfig, FaultEvent, GloveEmulator, apply_framing_fault, frame_numbers, numbered_frames,
 )
 from ._ports import GlovePortError, find_glove_port
 from ._live import LiveCalibrator, MotionStep, record_session, stream_calibrated
+from ._lsl import stream_to_lsl
 from ._source import (
     CyberGlove3Source, CyberGloveSource, DG5Source, GloveCommandError, GloveDisconnected, GloveError,
     GloveNoisyLine, GloveNotPluggedIn, GloveTimeout, SourceCounters, source_for_layout,
@@ -16,7 +17,7 @@ from .protocols import (
 )
 
 __all__ = [
-    "LiveCalibrator", "MotionStep", "record_session", "stream_calibrated",
+    "LiveCalibrator", "MotionStep", "record_session", "stream_calibrated", "stream_to_lsl",
     "CyberGlove3Source", "CyberGloveSource", "DG5Source", "GlovePortError", "find_glove_port",
     "source_for_layout", "GloveCommandError", "GloveDisconnected", "GloveError",
     "GloveNoisyLine", "GloveNotPluggedIn", "GloveTimeout", "SourceCounters",
