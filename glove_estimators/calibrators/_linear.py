@@ -10,7 +10,7 @@ from sklearn.base import _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
 
 from ..hand._layouts import CYBERGLOVE_DEFAULT_GAIN
-from ..protocol._labels import nominal_angles, select
+from ..protocol._labels import TEST_MOTIONS, nominal_angles, select
 from ..protocol._steps import how_to_move, how_to_record, motions_used_by, steps_that_move
 from ._base import BaseCalibrator, CalibrationError, CalibrationWarning, reading_resolution
 
@@ -497,10 +497,11 @@ class RegressionCalibrator(_LinearCalibrator):
         layout = self._fit_layout(X.shape[1])
         lines, self.n_points_, self.points_, unmoved = [], {}, {}, []
         motion_weights = _equal_motion_weights(labels) if self.weighting == "motion" else None
+        trainable = ~select(labels, TEST_MOTIONS)  # test-only motions never set a line
         for col in owned:
             values = X[:, col.position].astype(np.float64)
             angles = nominal_angles(labels, col.sensor or col.column)
-            known = np.isfinite(angles)
+            known = np.isfinite(angles) & trainable
             self.n_points_[col.column] = int(known.sum())
 
             def find_points(col=col, values=values, angles=angles, known=known):

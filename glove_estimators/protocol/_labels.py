@@ -19,11 +19,14 @@ MOTIONS = (
     "zero_left", "zero_both", "zero_right",
     "wedge_left", "wedge_both", "wedge_right",
     "abduct_sweep", "hold_still", "contact", "free",
+    "zero_deep",
 )
 ZERO_MOTIONS = ("zero_left", "zero_both", "zero_right")
 WEDGE_MOTIONS = ("wedge_left", "wedge_both", "wedge_right")
-#: Motions that need a ``pair`` and a ``finger`` label.
-PAIR_MOTIONS = ZERO_MOTIONS + WEDGE_MOTIONS
+#: Test-only motions: held out of every fit (``zero_deep`` flexes past the training range at zero abduction).
+TEST_MOTIONS = ("zero_deep",)
+#: Motions that need a ``pair`` label.
+PAIR_MOTIONS = ZERO_MOTIONS + WEDGE_MOTIONS + TEST_MOTIONS
 FINGER_MOTIONS = ("hold_still", "contact")
 LABEL_COLUMNS = ("motion", "pair", "finger", "repetition")
 TRUE_PREFIX = "true_"

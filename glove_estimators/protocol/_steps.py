@@ -268,6 +268,26 @@ def _protocol():
 PROTOCOL: tuple[ProtocolStep, ...] = _protocol()
 
 
+def _test_steps():
+    steps = []
+    for pair in PAIRS:
+        first, second = PAIR_FINGERS[pair]
+        steps.append(ProtocolStep(
+            "zero_deep", pair=pair, duration="trajectory",
+            say=f"Keeping your {first} and {second} fingers together, clench your four fingers into a fist as "
+                f"tightly as you can, pressing the knuckles further down than before, and open them, twice",
+            purpose="A held-out test, never trained on: a zero-abduction trajectory that flexes past the range "
+                    "the zero trajectories covered, for a calibration's extrapolation.",
+            nominal={PAIR_SENSORS[pair]: 0.0}, moves=_ALL_FLEX, still=(PAIR_SENSORS[pair],),
+            swept=(f"{first}_mpj", f"{second}_mpj")))
+    return tuple(steps)
+
+
+#: Test-only steps (:data:`~glove_estimators.protocol.TEST_MOTIONS`): recorded to score a calibration,
+#: never to fit one, so they are not part of :data:`PROTOCOL`.
+TEST_STEPS: tuple[ProtocolStep, ...] = _test_steps()
+
+
 def protocol_step(motion: str, pair: str = "", finger: str = "") -> ProtocolStep:
     """The step of :data:`PROTOCOL` that records ``motion`` (for ``pair`` or ``finger``).
 
@@ -282,11 +302,11 @@ def protocol_step(motion: str, pair: str = "", finger: str = "") -> ProtocolStep
     """
     pair = pair if motion in PAIR_MOTIONS else ""
     finger = finger if motion in FINGER_MOTIONS else ""
-    for step in PROTOCOL:
+    for step in PROTOCOL + TEST_STEPS:
         if (step.motion, step.pair or "", step.finger or "") == (motion, pair or "", finger or ""):
             return step
     if motion in PAIR_MOTIONS + FINGER_MOTIONS and not (pair or finger):
-        return next(step for step in PROTOCOL if step.motion == motion)  # any one of them, to describe it
+        return next(step for step in PROTOCOL + TEST_STEPS if step.motion == motion)  # any one of them, to describe it
     raise ValueError(f"the protocol has no step {' '.join(p for p in (motion, pair, finger) if p)!r}; its motions "
                      f"are {', '.join(dict.fromkeys(s.motion for s in PROTOCOL))}")
 

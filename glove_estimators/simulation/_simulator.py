@@ -11,6 +11,12 @@ stay still, the wobble of a pair's abduction around zero.
 
 Physics versions:
 
+``"v3"``
+    ``"v2"`` and, at the end of every repetition, the held-out test motion
+    ``zero_deep`` of each pair (:data:`~glove_estimators.protocol.TEST_STEPS`):
+    all four fingers clench ``past_range_flex`` times as far as the user's
+    fist at zero abduction, past the range the zero trajectories cover (the
+    MPJ joints stop 5 degrees past their static limit).
 ``"v2"`` (the default)
     The user follows the protocol definition: no joint moves that the
     instruction does not ask for, and the thumb and wrist steps are recorded.
@@ -36,7 +42,8 @@ from scipy.optimize import least_squares
 from ..hand._layouts import FINGERS, PAIR_FINGERS, PAIR_SENSORS, PAIRS, GloveLayout, get_layout
 from ..hand._model import DEFAULT_LIMITS, DIJ_PER_PIJ, HandModel
 from ..protocol._labels import TRUE_PREFIX
-from ..protocol._steps import JOINTS, PROTOCOL, ProtocolStep, ProtocolTiming, n_frames
+from ..protocol._labels import WEDGE_MOTIONS
+from ..protocol._steps import JOINTS, PROTOCOL, TEST_STEPS, ProtocolStep, ProtocolTiming, n_frames
 
 #: Every joint angle the simulated hand has, named like the 22-sensor glove columns.
 ANGLES = JOINTS
@@ -97,6 +104,10 @@ class GlovePhysics:
         joints (drawn once per user).
     sweep_flex_drift_deg : float
         Amplitude of the flexion the straight fingers drift by while they spread.
+    past_range_flex : float
+        MPJ amplitude of the held-out ``zero_deep`` test trajectory relative
+        to the user's fist (the zero trajectories reach 0.92-1.0 of it); 0
+        records no such motion.
     """
 
     noise_counts: float = 0.6
@@ -120,11 +131,12 @@ class GlovePhysics:
     tremor_deg: float = 0.3
     rest_thumb_deg: float = 4.0
     sweep_flex_drift_deg: float = 1.0
+    past_range_flex: float = 0.0
 
 
 #: Named physics versions (see the module's notes). A change to what the
 #: simulator does gets a new name; accuracy tests pin the name they measured.
-PHYSICS = MappingProxyType({"v2": GlovePhysics()})
+PHYSICS = MappingProxyType({"v2": GlovePhysics(), "v3": GlovePhysics(past_range_flex=1.15)})
 #: The default physics version.
 DEFAULT_PHYSICS = "v2"
 _RETIRED_PHYSICS = {
@@ -254,22 +266,26 @@ class GloveSimulator:
 
     # -- the protocol -----------------------------------------------------
 
-    def record_session(self, n_repetitions=5, wedge_deg=25.0, timing=ProtocolTiming(), include=None, still=()):
+    def record_session(self, n_repetitions=5, wedge_angles=(25.0,), timing=ProtocolTiming(), include=None, still=(),
+                       wedge_deg=None):
         """Record the calibration protocol ``n_repetitions`` times.
 
         Each repetition performs every step of
         :data:`~glove_estimators.protocol.PROTOCOL` in its order: the
         postures (``flat``, ``fist``, ``spread``, the thumb and wrist steps),
         for every pair ``zero_left``/``zero_both``/``zero_right`` and the same
-        three with a wedge of ``wedge_deg`` degrees, then ``abduct_sweep``,
-        ``hold_still`` and ``contact`` for each finger and ``free`` movement.
+        three with a wedge, once per angle of ``wedge_angles`` (in that order,
+        each labelled with its angle), then ``abduct_sweep``, ``hold_still``
+        and ``contact`` for each finger and ``free`` movement; under physics
+        ``"v3"`` the test motion ``zero_deep`` of each pair closes it.
 
         Parameters
         ----------
         n_repetitions : int
             At least 5 by default, so that 5-fold cross-validation over
             repetitions works.
-        wedge_deg : float
+        wedge_angles : sequence of float, default=(25.0,)
+            The wedges' angles in degrees, distinct and positive.
         timing : ProtocolTiming
         include : sequence of str, optional
             Record only these motions.
@@ -278,6 +294,9 @@ class GloveSimulator:
             whatever a step asks (a user who never moves them, or a glove
             whose sensor does not follow them): their sensors read the rest
             position plus noise.
+        wedge_deg : float, optional
+            The single-angle spelling kept from before ``wedge_angles``:
+            ``wedge_deg=w`` is ``wedge_angles=(w,)``.
 
         Returns
         -------
@@ -291,18 +310,26 @@ class GloveSimulator:
         if unknown:
             raise ValueError(f"still= names {', '.join(map(repr, unknown))}, which the hand has no joint of; "
                              f"its joints are {', '.join(ANGLES)}")
-        builder = _Recorder(self, timing, wedge_deg, tuple(still))
+        angles = _wedge_angles(wedge_angles, wedge_deg)
+        builder = _Recorder(self, timing, angles, tuple(still))
+        steps = PROTOCOL + (TEST_STEPS if self.physics.past_range_flex > 0 else ())
         for rep in range(n_repetitions):
             rng = np.random.default_rng([self.seed, 1, rep])
-            for step in PROTOCOL:
+            for step in steps:
                 if include is None or step.motion in include:
-                    builder.record(step, rep, rng)
+                    for wedge in angles if step.motion in WEDGE_MOTIONS else angles[:1]:
+                        builder.record(step, rep, rng, wedge)
         return builder.finish()
 
 
-def simulate_session(layout="cyberglove_22", handedness="right", seed=0, n_repetitions=5, wedge_deg=25.0,
-                     physics=DEFAULT_PHYSICS, sample_rate_hz=100.0, still=()):
+def simulate_session(layout="cyberglove_22", handedness="right", seed=0, n_repetitions=5, wedge_angles=(25.0,),
+                     physics=DEFAULT_PHYSICS, sample_rate_hz=100.0, still=(), wedge_deg=None):
     """Simulate a whole calibration session: ``GloveSimulator(...).record_session(...)``.
+
+    ``wedge_angles`` lists the wedges the user holds, each pair's three wedge
+    trajectories recorded once per angle, labelled with that angle;
+    ``wedge_deg=w`` (the older, single-angle spelling) means
+    ``wedge_angles=(w,)`` and cannot be given with it.
 
     ``still`` names joints that never move (see
     :meth:`GloveSimulator.record_session`), e.g. ``("wrist_pitch",
@@ -318,7 +345,21 @@ def simulate_session(layout="cyberglove_22", handedness="right", seed=0, n_repet
     ('cyberglove_22', 'right')
     """
     sim = GloveSimulator(layout, handedness, seed, physics, sample_rate_hz)
-    return sim.record_session(n_repetitions=n_repetitions, wedge_deg=wedge_deg, still=still)
+    return sim.record_session(n_repetitions=n_repetitions, wedge_angles=wedge_angles, still=still,
+                              wedge_deg=wedge_deg)
+
+
+def _wedge_angles(wedge_angles, wedge_deg) -> tuple[float, ...]:
+    """The wedge angles to record, from ``wedge_angles`` or the single-angle alias ``wedge_deg``."""
+    if wedge_deg is not None:
+        if tuple(wedge_angles) != (25.0,):
+            raise ValueError(f"give the wedges either as wedge_angles={tuple(wedge_angles)!r} or as "
+                             f"wedge_deg={wedge_deg!r} (its single-angle alias), not both")
+        wedge_angles = (wedge_deg,)
+    angles = tuple(float(a) for a in np.atleast_1d(wedge_angles))
+    if not angles or not all(np.isfinite(a) and a > 0 for a in angles) or len(set(angles)) != len(angles):
+        raise ValueError(f"wedge_angles must be distinct positive angles in degrees, got {wedge_angles!r}")
+    return angles
 
 
 # -- users and donnings ---------------------------------------------------
@@ -396,8 +437,10 @@ def _smooth_noise(rng, n, rate, amplitude, bandwidth_hz=0.5):
 class _Recorder:
     """Accumulates labelled segments of true angles, then senses them all at once."""
 
-    def __init__(self, sim: GloveSimulator, timing: ProtocolTiming, wedge_deg: float, still: tuple[str, ...] = ()):
-        self.sim, self.timing, self.wedge, self.still = sim, timing, float(wedge_deg), still
+    def __init__(self, sim: GloveSimulator, timing: ProtocolTiming, wedge_angles: tuple[float, ...],
+                 still: tuple[str, ...] = ()):
+        self.sim, self.timing, self.wedge_angles, self.still = sim, timing, wedge_angles, still
+        self.wedge = wedge_angles[0]
         self.segments, self.labels, self.nominals = [], [], []
         self.sense_rng = np.random.default_rng([sim.seed, 2])
 
@@ -406,7 +449,8 @@ class _Recorder:
         rate, tremor = self.sim.sample_rate_hz, self.sim.physics.tremor_deg
         return {a: self.sim.user["rest"][a] + _smooth_noise(rng, n, rate, tremor) for a in ANGLES}
 
-    def record(self, step: ProtocolStep, rep, rng):
+    def record(self, step: ProtocolStep, rep, rng, wedge):
+        self.wedge = float(wedge)
         n = n_frames(step.seconds(self.timing), self.sim.sample_rate_hz)
         rest = self.rest(n, rng)
         angles = dict(rest)
@@ -438,6 +482,8 @@ class _Recorder:
         kind, side = step.motion.split("_")
         abduction = 0.0 if kind == "zero" else self.wedge
         amplitude = 1.0 if kind == "zero" else 0.8  # a wedge between the fingers stops a full clench
+        if side == "deep":  # the test motion: all four fingers, further than the fist
+            side, amplitude = "both", p.past_range_flex
         profile = _bumps(n, self.timing.cycles) * amplitude * rng.uniform(0.92, 1.0)
         left, right = PAIR_FINGERS[step.pair]
         moving = {"left": [left], "right": [right], "both": list(FINGERS)}[side]
@@ -553,7 +599,8 @@ class _Recorder:
         metadata = {
             "layout": sim.layout.name, "glove_model": sim.layout.model, "handedness": sim.layout.handedness,
             "sample_rate_hz": sim.sample_rate_hz, "source": "simulator",
-            "simulator": {"physics": sim.physics_name, "seed": sim.seed, "wedge_deg": self.wedge},
+            "simulator": {"physics": sim.physics_name, "seed": sim.seed, "wedge_deg": self.wedge_angles[0],
+                          **({"wedge_angles": list(self.wedge_angles)} if len(self.wedge_angles) > 1 else {})},
         }
         X.attrs.update(metadata)
         y.attrs.update(metadata)
@@ -566,6 +613,7 @@ _MOTIONS = {
     "thumb_out": _Recorder._posture, "thumb_across": _Recorder._posture, "wrist_down": _Recorder._posture,
     "wrist_sideways": _Recorder._posture,
     **{f"{kind}_{side}": _Recorder._trajectory for kind in ("zero", "wedge") for side in ("left", "both", "right")},
+    "zero_deep": _Recorder._trajectory,
     "abduct_sweep": _Recorder._abduct_sweep, "hold_still": _Recorder._hold_still, "contact": _Recorder._contact,
     "free": _Recorder._free,
 }

@@ -8,9 +8,8 @@ import pytest
 import glove_estimators.io
 from glove_estimators.hand import DEFAULT_LIMITS, LAYOUTS, PAIR_SENSORS, PAIRS
 from glove_estimators.protocol import (
-    FINGER_MOTIONS, MOTIONS, PAIR_MOTIONS, PROTOCOL, MotionStep, ProtocolTiming, check_labels, describe_protocol,
-    how_to_record,
-    motion_steps, motions_used_by, needed_motions, protocol_step,
+    FINGER_MOTIONS, MOTIONS, PAIR_MOTIONS, PROTOCOL, TEST_MOTIONS, TEST_STEPS, MotionStep, ProtocolTiming,
+    check_labels, describe_protocol, how_to_record, motion_steps, motions_used_by, needed_motions, protocol_step,
 )
 from glove_estimators.evaluation import CALIBRATION_MOTIONS
 
@@ -35,11 +34,12 @@ def test_every_step_speaks_the_label_contract_and_names_real_joints(step):
 
 
 def test_every_motion_of_the_contract_is_a_step_once_per_pair_or_finger():
-    assert {s.motion for s in PROTOCOL} == set(MOTIONS)
-    keys = [(s.motion, s.pair, s.finger) for s in PROTOCOL]
+    assert {s.motion for s in PROTOCOL} == set(MOTIONS) - set(TEST_MOTIONS)
+    assert {s.motion for s in TEST_STEPS} == set(TEST_MOTIONS)
+    keys = [(s.motion, s.pair, s.finger) for s in PROTOCOL + TEST_STEPS]
     assert len(keys) == len(set(keys))
     for motion in PAIR_MOTIONS:
-        assert sorted(s.pair for s in PROTOCOL if s.motion == motion) == sorted(PAIRS)
+        assert sorted(s.pair for s in PROTOCOL + TEST_STEPS if s.motion == motion) == sorted(PAIRS)
 
 
 @pytest.mark.parametrize("layout", LAYOUTS)

@@ -13,7 +13,7 @@ from glove_estimators.hand import FINGERS, PAIRS, HandModel, get_layout
 from glove_estimators.recordings import (
     LABEL_COLUMNS, MOTIONS, PAIR_MOTIONS, TRUE_PREFIX, WEDGE_MOTIONS, ZERO_MOTIONS, check_labels, select,
 )
-from glove_estimators.protocol import PROTOCOL
+from glove_estimators.protocol import PROTOCOL, TEST_MOTIONS
 from glove_estimators.simulation import (
     ANGLES, DEFAULT_PHYSICS, PHYSICS, GlovePhysics, GloveSimulator, simulate_session,
 )
@@ -35,7 +35,9 @@ def session():
 
 # The contact poses are solved per repetition and dominate the run time, so the
 # left 18- and 5DT-sensor sessions skip them; the left 22-sensor session has them.
-NO_CONTACT = tuple(m for m in MOTIONS if m != "contact")
+NO_CONTACT = tuple(m for m in MOTIONS if m not in ("contact",) + TEST_MOTIONS)
+# The motions a "v2" session records: the test motion comes only with physics "v3".
+PROTOCOL_MOTIONS = tuple(m for m in MOTIONS if m not in TEST_MOTIONS)
 
 
 @pytest.fixture(scope="module")
@@ -130,7 +132,7 @@ def test_label_columns(session):
 
 def test_motions_pairs_fingers_and_repetitions(session):
     _, y = session
-    assert set(y["motion"]) == set(MOTIONS)
+    assert set(y["motion"]) == set(PROTOCOL_MOTIONS)
     assert pd.api.types.is_integer_dtype(y["repetition"])
     assert y["repetition"].min() >= 0
     assert sorted(set(y["repetition"])) == [0, 1]
@@ -142,9 +144,9 @@ def test_motions_pairs_fingers_and_repetitions(session):
     assert (y.loc[~finger_rows, "finger"] == "").all()
     # Every repetition holds the whole protocol.
     for rep, part in y.groupby("repetition"):
-        assert set(part["motion"]) == set(MOTIONS), rep
+        assert set(part["motion"]) == set(PROTOCOL_MOTIONS), rep
         combos = set(zip(part["motion"], part["pair"], strict=True))
-        assert {(m, p) for m in PAIR_MOTIONS for p in PAIRS} <= combos, rep
+        assert {(m, p) for m in PAIR_MOTIONS if m not in TEST_MOTIONS for p in PAIRS} <= combos, rep
         combos = set(zip(part["motion"], part["finger"], strict=True))
         assert {(m, f) for m in ("hold_still", "contact") for f in FINGERS} <= combos, rep
 
@@ -172,7 +174,7 @@ def test_every_layout_and_hand_simulates(small_sessions, layout, hand):
     assert list(X.columns) == names
     assert check_labels(y, len(X)) is y
     assert {TRUE_PREFIX + n for n in names} <= set(y.columns)
-    assert set(y["motion"]) == set(MOTIONS if hand == "right" or layout == "cyberglove_22" else NO_CONTACT)
+    assert set(y["motion"]) == set(PROTOCOL_MOTIONS if hand == "right" or layout == "cyberglove_22" else NO_CONTACT)
     assert X.attrs["layout"] == layout and y.attrs["layout"] == layout
     assert X.attrs["handedness"] == hand and y.attrs["handedness"] == hand
     assert sim.layout.handedness == hand and sim.hand.handedness == hand
