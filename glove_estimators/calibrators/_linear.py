@@ -10,7 +10,7 @@ from sklearn.base import _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
 
 from ..hand._layouts import CYBERGLOVE_DEFAULT_GAIN
-from ..protocol._labels import TEST_MOTIONS, nominal_angles, select
+from ..protocol._labels import TEST_MOTIONS, motion_groups, nominal_angles, select
 from ..protocol._steps import how_to_move, how_to_record, motions_used_by, steps_that_move
 from ._base import BaseCalibrator, CalibrationError, CalibrationWarning, reading_resolution
 
@@ -236,10 +236,9 @@ def default_gain_point(col, values, labels, gain, reason):
 
 
 def _equal_motion_weights(labels):
-    """Per sample, 1 / the size of its recorded motion, so that each motion weighs the same."""
-    groups = labels.groupby(["motion", "pair", "finger", "repetition"], sort=False, observed=True).ngroup()
-    sizes = groups.map(groups.value_counts())
-    return 1.0 / sizes.to_numpy(dtype=float)
+    """Per sample, 1 / the size of its recorded motion (:func:`~glove_estimators.protocol.motion_groups`)."""
+    groups = motion_groups(labels)
+    return 1.0 / np.bincount(groups)[groups].astype(float)
 
 
 def _line_through(s1, s2, a1, a2):

@@ -13,7 +13,7 @@ import pandas as pd
 
 from ..hand._layouts import FINGERS, PAIR_SENSORS
 from ..io import CyberGloveSource, GloveEmulator, record_session
-from ..protocol import MotionStep, ProtocolTiming, motion_steps
+from ..protocol import MotionStep, ProtocolTiming, motion_keys, motion_steps
 from ..recordings import RecordingError, recording_paths, write_recording
 from ..simulation import GloveSimulator
 from ._commands import CommandError, UsageError, check_output_file, log
@@ -98,25 +98,31 @@ class EmulatedUser:
         self.emulator, self.simulator, self.wedge_deg = emulator, simulator, wedge_deg
         self.mistakes = set(mistakes)
         X, y = simulator.record_session(n_repetitions=n_repetitions, wedge_deg=wedge_deg)
-        keys = list(zip(y["motion"], y["pair"], y["finger"], y["repetition"], strict=True))
+        keys = [_motion_key(*key) for key in motion_keys(y).itertuples(index=False)]
         rows = {}
         for row, key in enumerate(keys):
             rows.setdefault(key, []).append(row)
         counts = X.to_numpy()
         self._frames = {key: counts[positions] for key, positions in rows.items()}
-        self._flat = self._frames[("flat", "", "", 0)]
+        self._flat = self._frames[_motion_key("flat", "", "", 0, np.nan)]
 
     def perform(self, step: MotionStep):
         if step.motion in self.mistakes:
             self.mistakes.discard(step.motion)
             self.emulator.set_frames(self._flat)
             return
-        key = (step.motion, step.pair, step.finger, step.repetition % self.n_repetitions)
+        key = _motion_key(step.motion, step.pair, step.finger, step.repetition % self.n_repetitions,
+                          step.angles.get(PAIR_SENSORS.get(step.pair), np.nan))
         self.emulator.set_frames(self._frames[key])
 
     @property
     def n_repetitions(self):
         return 1 + max(key[3] for key in self._frames)
+
+
+def _motion_key(motion, pair, finger, repetition, angle):
+    """A hashable motion identity: a wedge's angle is part of it, and NaN (no angle) becomes None."""
+    return motion, pair, finger, int(repetition), None if angle is None or np.isnan(angle) else float(angle)
 
 
 def guided_recording(source, steps, wedge_deg=25.0, ask=None, perform=None, max_attempts=3, out=None,

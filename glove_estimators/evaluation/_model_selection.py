@@ -11,7 +11,7 @@ from sklearn.model_selection import BaseCrossValidator
 from ..hand._layouts import PAIRS
 from ..protocol._labels import PAIR_MOTIONS, WEDGE_MOTIONS, check_labels, select
 from ..protocol._steps import needed_motions
-from ._scoring import calibrated_frame, error_statistics, signed_abduction_error
+from ._scoring import angle_masks, calibrated_frame, error_statistics, signed_abduction_error
 
 #: What the library's calibrators need in every training fold: the protocol's steps some calibrator
 #: cannot fit without (the thumb and wrist steps are optional).
@@ -101,16 +101,15 @@ class RepetitionSplit(BaseCrossValidator):
 
 
 def _fit_and_score(name, pipeline, X, y, train, test, fold):
-    """Fit one pipeline on one fold; return its signed abduction errors per (pair, motion) of the test fold."""
+    """Fit one pipeline on one fold; return its signed abduction errors per (pair, motion, angle) of the test fold."""
     fitted = clone(pipeline).fit(X.iloc[train], y.iloc[train])
     y_test = y.iloc[test]
     angles = calibrated_frame(fitted, X.iloc[test])
     errors = {}
     for pair in PAIRS:
         for motion in PAIR_MOTIONS:
-            mask = select(y_test, motion, pair=pair)
-            if mask.any():
-                errors[(pair, motion)] = signed_abduction_error(angles, y_test, pair, mask)
+            for angle, mask in angle_masks(y_test, select(y_test, motion, pair=pair)):
+                errors[(pair, motion, angle)] = signed_abduction_error(angles, y_test, pair, mask)
     return name, fold, errors
 
 
@@ -119,7 +118,8 @@ def compare(pipelines: dict, X: pd.DataFrame, y: pd.DataFrame, cv=None, n_jobs=N
 
     Every pipeline is fitted on each training fold and scored on the held-out
     repetitions, the wedge trajectories being unlearned. The errors of all
-    test folds are pooled per (method, pair, motion).
+    test folds are pooled per (method, pair, motion, angle), ``angle`` being
+    the motion's nominal abduction, so that wedges at different angles stay apart.
 
     Parameters
     ----------
@@ -136,8 +136,9 @@ def compare(pipelines: dict, X: pd.DataFrame, y: pd.DataFrame, cv=None, n_jobs=N
     Returns
     -------
     pandas.DataFrame
-        Columns ``method``, ``pair``, ``motion``, ``rmse``, ``max_error``,
-        ``std``, ``n`` (degrees), one row per method, pair and motion.
+        Columns ``method``, ``pair``, ``motion``, ``angle``, ``rmse``,
+        ``max_error``, ``std``, ``n`` (degrees), one row per method, pair,
+        motion and angle.
 
     Examples
     --------
@@ -162,6 +163,7 @@ def compare(pipelines: dict, X: pd.DataFrame, y: pd.DataFrame, cv=None, n_jobs=N
         for key, error in errors.items():
             pooled.setdefault((name, *key), []).append(error)
     rows = []
-    for (name, pair, motion), parts in pooled.items():
-        rows.append({"method": name, "pair": pair, "motion": motion, **error_statistics(np.concatenate(parts))})
-    return pd.DataFrame(rows, columns=["method", "pair", "motion", "rmse", "max_error", "std", "n"])
+    for (name, pair, motion, angle), parts in pooled.items():
+        rows.append({"method": name, "pair": pair, "motion": motion, "angle": angle,
+                     **error_statistics(np.concatenate(parts))})
+    return pd.DataFrame(rows, columns=["method", "pair", "motion", "angle", "rmse", "max_error", "std", "n"])

@@ -7,7 +7,9 @@ import pandas as pd
 
 from ..hand._layouts import PAIR_SENSORS, PAIRS
 from ..hand._model import HandModel
-from ..protocol._labels import TRUE_PREFIX, WEDGE_MOTIONS, ZERO_MOTIONS, check_labels, nominal_angles, select
+from ..protocol._labels import (
+    TRUE_PREFIX, WEDGE_MOTIONS, ZERO_MOTIONS, check_labels, motion_angles, nominal_angles, select,
+)
 
 
 def calibrated_frame(estimator, X) -> pd.DataFrame:
@@ -33,7 +35,7 @@ def reference_angles(y: pd.DataFrame, sensor: str) -> np.ndarray:
 
 
 def abduction_errors(angles: pd.DataFrame, y: pd.DataFrame, motions=ZERO_MOTIONS + WEDGE_MOTIONS) -> pd.DataFrame:
-    """Abduction error statistics per pair and motion (the paper's Fig. 7 and Fig. 9 experiments).
+    """Abduction error statistics per pair, motion and nominal angle (the paper's Fig. 7 and Fig. 9 experiments).
 
     Parameters
     ----------
@@ -47,19 +49,33 @@ def abduction_errors(angles: pd.DataFrame, y: pd.DataFrame, motions=ZERO_MOTIONS
     Returns
     -------
     pandas.DataFrame
-        One row per (pair, motion) present, with ``rmse``, ``max_error``,
-        ``std`` (of the signed error) and ``n``, in degrees.
+        One row per (pair, motion, angle) present, ``angle`` being the
+        motion's nominal abduction (so that wedges of 12.5 and 25 degrees
+        stay apart), with ``rmse``, ``max_error``, ``std`` (of the signed
+        error) and ``n``, in degrees.
     """
     rows = []
     for pair in PAIRS:
         if PAIR_SENSORS[pair] not in angles.columns:
             continue
         for motion in motions:
-            mask = select(y, motion, pair=pair)
-            if mask.any():
-                rows.append({"pair": pair, "motion": motion,
+            for angle, mask in angle_masks(y, select(y, motion, pair=pair)):
+                rows.append({"pair": pair, "motion": motion, "angle": angle,
                              **error_statistics(signed_abduction_error(angles, y, pair, mask))})
-    return pd.DataFrame(rows, columns=["pair", "motion", "rmse", "max_error", "std", "n"])
+    return pd.DataFrame(rows, columns=["pair", "motion", "angle", "rmse", "max_error", "std", "n"])
+
+
+def angle_masks(y: pd.DataFrame, mask: np.ndarray) -> list[tuple[float, np.ndarray]]:
+    """``mask`` split by the rows' nominal motion angle (:func:`~glove_estimators.protocol.motion_angles`).
+
+    An unknown angle is one group, NaN; an empty ``mask`` gives no group.
+    """
+    if not mask.any():
+        return []
+    angles = motion_angles(y)
+    unknown = mask & np.isnan(angles)
+    out = [(float(a), mask & (angles == a)) for a in np.unique(angles[mask & ~unknown])]
+    return out + ([(np.nan, unknown)] if unknown.any() else [])
 
 
 def pooled_rmse(table: pd.DataFrame) -> float:

@@ -8,7 +8,8 @@ from here, so that there is one definition of each.
 
 from ._labels import (
     FINGER_MOTIONS, LABEL_COLUMNS, MOTIONS, PAIR_MOTIONS, TEST_MOTIONS, TRUE_PREFIX, WEDGE_MOTIONS, ZERO_MOTIONS,
-    LabelError, check_labels, has_labels, nominal_angles, select,
+    MOTION_KEY, LabelError, check_labels, has_labels, motion_angles, motion_groups, motion_keys, nominal_angles,
+    select,
 )
 from ._steps import (
     JOINTS, PROTOCOL, SPREAD, TEST_STEPS, WEDGE, MotionStep, ProtocolStep, ProtocolTiming, describe_protocol,
@@ -18,7 +19,8 @@ from ._steps import (
 
 __all__ = [
     "FINGER_MOTIONS", "LABEL_COLUMNS", "MOTIONS", "PAIR_MOTIONS", "TEST_MOTIONS", "TRUE_PREFIX", "WEDGE_MOTIONS",
-    "ZERO_MOTIONS", "LabelError", "check_labels", "has_labels", "nominal_angles", "select",
+    "ZERO_MOTIONS", "MOTION_KEY", "LabelError", "check_labels", "has_labels", "motion_angles", "motion_groups",
+    "motion_keys", "nominal_angles", "select",
     "JOINTS", "PROTOCOL", "SPREAD", "TEST_STEPS", "WEDGE", "MotionStep", "ProtocolStep", "ProtocolTiming",
     "describe_protocol", "how_to_move", "how_to_record", "motion_steps", "motions_used_by", "n_frames",
     "needed_motions", "protocol_step", "steps_that_move",

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..hand._layouts import FINGERS, PAIRS
+from ..hand._layouts import FINGERS, PAIR_SENSORS, PAIRS
 
 #: Every motion name a recording may carry.
 MOTIONS = (
@@ -29,6 +29,8 @@ TEST_MOTIONS = ("zero_deep",)
 PAIR_MOTIONS = ZERO_MOTIONS + WEDGE_MOTIONS + TEST_MOTIONS
 FINGER_MOTIONS = ("hold_still", "contact")
 LABEL_COLUMNS = ("motion", "pair", "finger", "repetition")
+#: What identifies one recorded motion: its label columns and the nominal angle of a pair motion.
+MOTION_KEY = LABEL_COLUMNS + ("angle",)
 TRUE_PREFIX = "true_"
 
 
@@ -120,3 +122,50 @@ def nominal_angles(y: pd.DataFrame, sensor: str) -> np.ndarray:
     if sensor not in y.columns:
         return np.full(len(y), np.nan)
     return pd.to_numeric(y[sensor], errors="coerce").to_numpy(dtype=float)
+
+
+def motion_angles(y: pd.DataFrame) -> np.ndarray:
+    """Per row, the nominal angle of a pair motion's abduction sensor (a wedge's angle, 0 at zero); NaN elsewhere.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> y = pd.DataFrame({"motion": ["flat", "wedge_both"], "pair": ["", "middle_ring"], "finger": ["", ""],
+    ...                   "repetition": [0, 0], "ring_middle_abduction": [0.0, 12.5]})
+    >>> motion_angles(y)
+    array([ nan, 12.5])
+    """
+    out = np.full(len(y), np.nan)
+    pairs = y["pair"].fillna("").astype(str).to_numpy()
+    for pair, sensor in PAIR_SENSORS.items():
+        rows = pairs == pair
+        if rows.any():
+            out[rows] = nominal_angles(y, sensor)[rows]
+    return out
+
+
+def motion_keys(y: pd.DataFrame) -> pd.DataFrame:
+    """The :data:`MOTION_KEY` columns of ``y``: motion, pair, finger, repetition and :func:`motion_angles`.
+
+    Two recordings of the same step at different wedge angles are different motions.
+    """
+    keys = y.loc[:, list(LABEL_COLUMNS)].copy()
+    for column in ("pair", "finger"):
+        keys[column] = keys[column].fillna("").astype(str)
+    keys["angle"] = motion_angles(y)
+    return keys
+
+
+def motion_groups(y: pd.DataFrame) -> np.ndarray:
+    """Per row, the number of its recorded motion (see :func:`motion_keys`), in order of first appearance.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> y = pd.DataFrame({"motion": ["wedge_both"] * 3, "pair": ["middle_ring"] * 3, "finger": [""] * 3,
+    ...                   "repetition": [0, 0, 0], "ring_middle_abduction": [25.0, 12.5, 12.5]})
+    >>> motion_groups(y)
+    array([0, 1, 1])
+    """
+    keys = motion_keys(y)
+    return keys.groupby(list(MOTION_KEY), sort=False, dropna=False, observed=True).ngroup().to_numpy()
