@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from numbers import Integral
+from numbers import Integral, Real
 
 import numpy as np
 from sklearn.base import _fit_context
@@ -10,10 +10,10 @@ from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
 from ..maths import (
-    OUT_OF_DOMAIN_MODES, bilinear_coefficients, count_outside, fit_zero_abduction_surface, lut_lookup,
-    lut_lookup_point,
+    OUT_OF_DOMAIN_MODES, bilinear_coefficients, count_outside, data_domain, fit_zero_abduction_surface, lut_lookup,
+    lut_lookup_point, widen_domain,
 )
-from ..protocol._labels import ZERO_MOTIONS, nominal_angles, select
+from ..protocol._labels import WEDGE_MOTIONS, ZERO_MOTIONS, nominal_angles, select
 from ..protocol._steps import how_to_record
 from ._base import BaseCalibrator, CalibrationError, reading_resolution
 
@@ -26,6 +26,11 @@ SPIKE_QUANTILE = 0.01
 #: A sample further outside a trajectory's robust extent than this fraction of it is a spike: clean
 #: simulated extremes lie within 3% of it, a glitch to the end of the count range far beyond.
 SPIKE_FENCE = 0.25
+#: The two-surface gain's denominator S0 - S_w is kept at least this fraction of its value at posture A (and of
+#: its sign): where the surfaces meet or cross, the gain stays at most 1 / DENOMINATOR_FLOOR times its value at A.
+DENOMINATOR_FLOOR = 0.25
+#: Which fingers move in each trajectory: 0 the left neighbour's flex reading, 1 the right one's.
+_MOVING = {"left": [0], "right": [1], "both": [0, 1]}
 
 
 class IsosurfaceAbductionCalibrator(BaseCalibrator):
@@ -61,7 +66,24 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
     counts them per trajectory.
 
     The gain comes from the ``spread`` posture (zero flexion, maximal spread,
-    a known nominal angle).
+    a known nominal angle): Eq. 2 with one number per sensor
+    (``gain="spread"``). With ``gain="wedge"`` it comes instead from the
+    pair's three wedge trajectories, which lie on the isosurface ``S_w`` of
+    the wedge's known angle ``w``: ``S_w`` is fitted with the same four
+    steps as S0 on the LUT domain S0 shares, and
+
+    ``theta = w * (S0(l, r) - s) / (S0(l, r) - S_w(l, r))``,
+
+    Eq. 2 with a gain ``w / (S0 - S_w)`` that varies over the flex plane.
+    Where the two surfaces come close or cross (trajectories of different
+    abductions can intersect, the paper's Fig. 4b), the denominator is held
+    at :data:`DENOMINATOR_FLOOR` of its value at posture A (the fingers
+    straight, the trajectories' common origin), with that value's sign: the
+    gain there is at most four times its value at A, never infinite or of
+    the wrong sign. The spread posture is then not read at all, so its
+    angle need not be measured. ``gain="auto"`` takes ``"wedge"`` for each
+    pair whose training labels hold its three wedge trajectories and
+    ``"spread"`` for the others (``gain_sources_``).
 
     It owns the three finger abduction sensors and reads, without changing
     them, their neighbouring flex sensors. Placed after a flex calibrator in a
@@ -106,6 +128,18 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         counts the clipped readings. The flex neighbours are checked by the
         step that converts them (they may be degrees here). Without a known
         layout, no reading is out of range.
+    gain : {"auto", "spread", "wedge"}, default="auto"
+        Where the gain comes from (see above). ``"wedge"`` refuses a pair
+        without its three wedge trajectories, naming the steps to record, and
+        wedges at more than one angle (one wedge surface is fitted: train on
+        one angle and test on the others).
+    extrapolation_margin : float, default=0.1
+        Fraction of the trajectories' bounding box by which the cubics (and
+        so the parabolas and the LUT domain) run past it on every side, so
+        that S0 and S_w follow their own shape a little beyond the training
+        flexion instead of being clamped flat at its edge; ``out_of_domain``
+        and :meth:`count_out_of_domain` then concern the widened domain. 0
+        with ``gain="spread"`` is the paper's fit, exactly.
 
     Attributes
     ----------
@@ -116,7 +150,19 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
     neighbour_columns_ : ndarray of int, shape (n_sensors, 2)
         Positions of each sensor's left and right flex neighbours.
     gains_ : ndarray of float
-        The gain of Eq. 2 per sensor, degrees per count.
+        The gain of Eq. 2 per sensor, degrees per count; for a two-surface
+        sensor its value at posture A (:meth:`gain_at` gives it anywhere).
+    gain_sources_ : list of str
+        Per sensor, ``"spread"`` or ``"wedge"``.
+    wedge_sensors_ : ndarray of int
+        Indices (into ``sensors_``) of the sensors with the two-surface gain;
+        the next three attributes have one entry per such sensor.
+    wedge_angles_ : ndarray of float
+        The wedge angle ``w`` in degrees.
+    wedge_luts_, wedge_lut_coefficients_ : ndarray
+        S_w tabulated on its sensor's LUT domain, and its patch coefficients.
+    denominator_floors_ : ndarray of float
+        The signed bound of ``S0 - S_w`` (see above).
     luts_ : ndarray of shape (n_sensors, lut_resolution, lut_resolution)
         S0 tabulated on the LUT.
     lut_coefficients_ : ndarray of shape (n_sensors, 4, (lut_resolution - 1) ** 2)
@@ -128,8 +174,9 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
     surfaces_ : dict
         Per sensor, everything fitted (planes, cubic coefficients, curve and
         parabola samples, the triangulated points, the LUT) as plain arrays,
-        ready to plot, and ``n_spikes``: per zero trajectory, the samples
-        left out as spikes.
+        ready to plot, ``n_spikes``: per trajectory, the samples left out as
+        spikes, ``gain_source`` and, for a two-surface sensor,
+        ``wedge_surface`` (the same for S_w) and ``wedge_angle``.
     layout_ : str or None
     n_features_in_ : int
     feature_names_in_ : ndarray of str
@@ -170,10 +217,19 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         "n_rotations": [Interval(Integral, 3, None, closed="left")],
         "n_parabola_samples": [Interval(Integral, 3, None, closed="left")],
         "out_of_domain": [StrOptions(set(OUT_OF_DOMAIN_MODES))],
+        "gain": [StrOptions({"auto", "spread", "wedge"})],
+        "extrapolation_margin": [Interval(Real, 0, 1, closed="both")],
+    }
+    #: A calibration saved before the two-surface gain transforms as it did: every sensor on the spread gain.
+    _fitted_attribute_defaults = {
+        "wedge_sensors_": np.empty(0, dtype=np.intp), "wedge_angles_": np.empty(0),
+        "wedge_luts_": np.empty((0, 0, 0)), "wedge_lut_coefficients_": np.empty((0, 4, 0)),
+        "denominator_floors_": np.empty(0),
     }
 
     def __init__(self, lut_resolution=64, n_arc_samples=16, n_rotations=161, n_parabola_samples=9,
-                 sensors=None, layout="auto", out_of_domain="clamp", out_of_range="raise"):
+                 sensors=None, layout="auto", out_of_domain="clamp", out_of_range="raise", gain="auto",
+                 extrapolation_margin=0.1):
         self.lut_resolution = lut_resolution
         self.n_arc_samples = n_arc_samples
         self.n_rotations = n_rotations
@@ -182,6 +238,8 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         self.layout = layout
         self.out_of_domain = out_of_domain
         self.out_of_range = out_of_range
+        self.gain = gain
+        self.extrapolation_margin = extrapolation_margin
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y):
@@ -193,24 +251,45 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
             Readings, holding the abduction sensors and their neighbours.
         y : DataFrame
             Labels with, for each calibrated pair, the three ``zero_*``
-            trajectories and the ``spread`` posture with its nominal angle.
+            trajectories and either the ``spread`` posture with its nominal
+            angle or the three ``wedge_*`` trajectories with theirs (see ``gain``).
 
         Returns
         -------
         self
         """
         X, labels, owned = self._validate_fit_data(X, y)
+        margin = float(self.extrapolation_margin)
         neighbours, luts, domains, gains, self.surfaces_ = [], [], [], [], {}
-        for col in owned:
+        wedge_sensors, wedge_angles, wedge_luts, floors = [], [], [], []
+        for k, col in enumerate(owned):
             left, right, pair = self._neighbours(col, X.shape[1])
             trajectories, n_spikes = {}, {}
-            for motion in ZERO_MOTIONS:
+            source = self._gain_source(labels, col, pair)
+            motions = ZERO_MOTIONS + (WEDGE_MOTIONS if source == "wedge" else ())
+            for motion in motions:
                 trajectories[motion], n_spikes[motion] = self._trajectory(X, labels, col, left, right, pair, motion)
-            surface = fit_zero_abduction_surface(
-                *trajectories.values(), n_arc_samples=self.n_arc_samples, n_rotations=self.n_rotations,
-                n_parabola_samples=self.n_parabola_samples, lut_resolution=self.lut_resolution)
+            zero = [trajectories[m] for m in ZERO_MOTIONS]
+            # Both surfaces share one LUT domain: the trajectories' box, widened by the margin.
+            domain = None if source == "spread" else widen_domain(data_domain(*trajectories.values()), margin)
+            fit = dict(n_arc_samples=self.n_arc_samples, n_rotations=self.n_rotations,
+                       n_parabola_samples=self.n_parabola_samples, lut_resolution=self.lut_resolution,
+                       margin=margin)
+            surface = fit_zero_abduction_surface(*zero, domain=domain, **fit)
             surface["n_spikes"] = n_spikes
-            surface["gain"] = self._gain(X, labels, col, left, right, pair, surface)
+            surface["gain_source"] = source
+            if source == "wedge":
+                angle = self._wedge_angle(labels, col, pair)
+                wedge = fit_zero_abduction_surface(*(trajectories[m] for m in WEDGE_MOTIONS),
+                                                   domain=surface["domain"], **fit)
+                floor, gain = self._denominator_at_a(surface, wedge, angle)
+                surface.update(wedge_surface=wedge, wedge_angle=angle, gain=gain)
+                wedge_sensors.append(k)
+                wedge_angles.append(angle)
+                wedge_luts.append(wedge["lut"])
+                floors.append(floor)
+            else:
+                surface["gain"] = self._gain(X, labels, col, left, right, pair, surface)
             surface["neighbours"] = [self._column_name(left), self._column_name(right)]
             self.surfaces_[col.column] = surface
             neighbours.append((left, right))
@@ -224,7 +303,78 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         self.gains_ = np.array(gains, dtype=np.float64)
         self.lut_coefficients_ = np.array([bilinear_coefficients(lut) for lut in self.luts_]).reshape(
             len(owned), 4, -1)
+        self.wedge_sensors_ = np.array(wedge_sensors, dtype=np.intp)
+        self.wedge_angles_ = np.array(wedge_angles, dtype=np.float64)
+        self.wedge_luts_ = np.array(wedge_luts, dtype=np.float64).reshape(len(wedge_sensors), *self.luts_.shape[1:])
+        n_patches = (self.luts_.shape[1] - 1) * (self.luts_.shape[2] - 1)
+        self.wedge_lut_coefficients_ = np.array([bilinear_coefficients(lut) for lut in self.wedge_luts_]).reshape(
+            len(wedge_sensors), 4, n_patches)
+        self.denominator_floors_ = np.array(floors, dtype=np.float64)
         return self
+
+    @property
+    def gain_sources_(self) -> list[str]:
+        """Per calibrated sensor, where its gain comes from: ``"spread"`` (Eq. 2) or ``"wedge"`` (two surfaces)."""
+        check_is_fitted(self)
+        wedge = set(self.wedge_sensors_.tolist())
+        return ["wedge" if k in wedge else "spread" for k in range(len(self.columns_))]
+
+    def gain_at(self, k: int, s_left: float, s_right: float) -> float:
+        """Degrees per count of sensor ``k`` at the flex readings ``(s_left, s_right)``: the local gain.
+
+        The spread gain is one number; the two-surface gain is
+        ``w / (S0 - S_w)`` there, its denominator bounded as in ``transform``.
+        """
+        check_is_fitted(self)
+        at = np.flatnonzero(self.wedge_sensors_ == k)
+        if not len(at):
+            return float(self.gains_[k])
+        j = int(at[0])
+        denominator = float(lut_lookup(self.luts_[k], self.domains_[k], s_left, s_right)
+                            - lut_lookup(self.wedge_luts_[j], self.domains_[k], s_left, s_right))
+        floor = float(self.denominator_floors_[j])
+        denominator = max(denominator, floor) if floor > 0 else min(denominator, floor)
+        return float(self.wedge_angles_[j]) / denominator
+
+    def _gain_source(self, labels, col, pair) -> str:
+        """``"spread"`` or ``"wedge"`` for one pair, refusing ``gain="wedge"`` without the three wedge trajectories."""
+        if self.gain == "spread":
+            return "spread"
+        missing = [m for m in WEDGE_MOTIONS if not select(labels, m, pair=pair).any()]
+        if not missing:
+            return "wedge"
+        if self.gain == "auto":
+            return "spread"
+        raise CalibrationError(
+            f"gain='wedge' needs the three wedge trajectories of pair {pair!r} for {col.column!r}, and "
+            f"{', '.join(map(repr, missing))} {'is' if len(missing) == 1 else 'are'} missing; record "
+            f"{' and '.join(how_to_record(m, pair) for m in missing)}, or use gain='spread' with a measured spread")
+
+    def _wedge_angle(self, labels, col, pair) -> float:
+        """The one nominal angle of the pair's wedge trajectories; several angles are refused."""
+        nominal = nominal_angles(labels, col.sensor or col.column)[select(labels, WEDGE_MOTIONS, pair=pair)]
+        angles = np.unique(nominal[np.isfinite(nominal)])
+        if len(angles) != 1 or abs(angles[0]) < 1.0:
+            found = ", ".join(f"{a:g}" for a in angles) or "none"
+            raise CalibrationError(
+                f"the wedge trajectories of pair {pair!r} must carry one non-zero nominal angle on "
+                f"{col.column!r} (the wedge's, in degrees); found {found}. The two-surface gain fits one wedge "
+                f"surface: train on the wedges of one angle (e.g. RepetitionSplit(learned_wedge_deg=25)) and "
+                f"test on the others")
+        return float(angles[0])
+
+    @staticmethod
+    def _denominator_at_a(surface, wedge, angle) -> tuple[float, float]:
+        """The denominator's floor (signed, :data:`DENOMINATOR_FLOOR` of S0 - S_w at posture A) and the gain at A."""
+        left, right = surface["plane_origin"]
+        at_a = float(lut_lookup(surface["lut"], surface["domain"], left, right)
+                     - lut_lookup(wedge["lut"], wedge["domain"], left, right))
+        if abs(at_a) < 1e-9:
+            raise CalibrationError(
+                f"the zero and {angle:g}-degree wedge surfaces meet at posture A (the fingers straight): the "
+                f"abduction sensor did not respond to the wedge; check the sensor and record the wedge "
+                f"trajectories again")
+        return DENOMINATOR_FLOOR * at_a, angle / at_a
 
     def _neighbour_positions(self, owned, n_features):
         return np.array([self._neighbours(col, n_features)[:2] for col in owned], dtype=np.intp).ravel()
@@ -264,7 +414,7 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
                 f"pair {pair!r} has no '{motion}' trajectory, which {type(self).__name__} needs for "
                 f"{col.column!r}; record {how_to_record(motion, pair)}")
         points, n_spikes = _without_spikes(X[mask][:, [left, right, col.position]].astype(np.float64))
-        moving = {"zero_left": [0], "zero_right": [1], "zero_both": [0, 1]}[motion]
+        moving = _MOVING[motion.split("_")[1]]
         for k in moving:
             span = np.ptp(points[:, k])
             step = reading_resolution(points[:, k])
@@ -305,24 +455,47 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         if X.shape[0] <= _PER_POINT_UP_TO_ROWS:
             self._transform_rows(X, out)
             return out
+        wedge = dict(zip(self.wedge_sensors_.tolist(), range(len(self.wedge_sensors_)), strict=True))
         for k, position in enumerate(self.columns_):
             left, right = self.neighbour_columns_[k]
             s0 = lut_lookup(self.luts_[k], self.domains_[k], X[:, left], X[:, right], self.out_of_domain,
                             coefficients=self.lut_coefficients_[k])
-            s0 -= X[:, position]
-            s0 *= self.gains_[k]
+            if k in wedge:
+                j = wedge[k]
+                denominator = s0 - lut_lookup(self.wedge_luts_[j], self.domains_[k], X[:, left], X[:, right],
+                                              self.out_of_domain, coefficients=self.wedge_lut_coefficients_[j])
+                floor = self.denominator_floors_[j]
+                (np.maximum if floor > 0 else np.minimum)(denominator, floor, out=denominator)
+                s0 -= X[:, position]
+                s0 *= self.wedge_angles_[j]
+                s0 /= denominator
+            else:
+                s0 -= X[:, position]
+                s0 *= self.gains_[k]
             out[:, position] = s0
         return out
 
     def _transform_rows(self, X, out):
         """A few frames (a live stream) in Python floats: the same numbers, without numpy's per-call cost."""
         shape = self.luts_.shape[1:]
+        wedges = [None] * len(self.columns_)
+        for j, k in enumerate(self.wedge_sensors_.tolist()):
+            wedges[k] = (self.wedge_lut_coefficients_[j], float(self.wedge_angles_[j]),
+                         float(self.denominator_floors_[j]))
         sensors = list(zip(self.columns_.tolist(), self.neighbour_columns_.tolist(), self.domains_.tolist(),
-                           self.gains_.tolist(), self.lut_coefficients_, strict=True))
+                           self.gains_.tolist(), self.lut_coefficients_, wedges, strict=True))
         for row, values in enumerate(X.tolist()):
-            for position, (left, right), domain, gain, coefficients in sensors:
+            for position, (left, right), domain, gain, coefficients, wedge in sensors:
                 s0 = lut_lookup_point(coefficients, shape, domain, values[left], values[right], self.out_of_domain)
-                out[row, position] = (s0 - values[position]) * gain
+                if wedge is None:
+                    out[row, position] = (s0 - values[position]) * gain
+                    continue
+                w_coefficients, angle, floor = wedge
+                denominator = s0 - lut_lookup_point(w_coefficients, shape, domain, values[left], values[right],
+                                                    self.out_of_domain)
+                if denominator == denominator:  # NaN (out_of_domain="nan") passes through, as numpy's does
+                    denominator = max(denominator, floor) if floor > 0 else min(denominator, floor)
+                out[row, position] = (s0 - values[position]) * angle / denominator
 
     def count_out_of_domain(self, X) -> dict[str, int]:
         """How many samples of ``X`` fall outside each sensor's LUT domain.

@@ -100,10 +100,13 @@ def _rezero_isosurface(step, medians, flat_angles):
         step.domains_[k] += np.repeat(flex_drift, 2)
         # At the flat posture's abduction, S0 - s_abd must equal angle / gain.
         s0 = float(lut_lookup(step.luts_[k], step.domains_[k], medians[left], medians[right]))
-        target = flat_angles.get(sensor, 0.0) / step.gains_[k]
+        target = flat_angles.get(sensor, 0.0) / step.gain_at(k, medians[left], medians[right])
         error = (s0 - medians[position]) - target
         step.luts_[k] -= error
         step.lut_coefficients_[k] = bilinear_coefficients(step.luts_[k])
+        for j in np.flatnonzero(step.wedge_sensors_ == k):  # an offset moves the wedge surface with S0
+            step.wedge_luts_[j] -= error
+            step.wedge_lut_coefficients_[j] = bilinear_coefficients(step.wedge_luts_[j])
         surface["plane_origin"] = np.asarray(surface["plane_origin"], dtype=float) + flex_drift
         surface["domain"], surface["lut"] = step.domains_[k].copy(), step.luts_[k].copy()
         rows.append((sensor, type(step).__name__, -error, error * step.gains_[k]))

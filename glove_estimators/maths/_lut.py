@@ -442,8 +442,36 @@ def count_outside(domain, s_left, s_right):
                                 | (s_right < lo_right) | (s_right > hi_right)))
 
 
+def data_domain(*points) -> np.ndarray:
+    """The bounding rectangle ``(lo_left, hi_left, lo_right, hi_right)`` of the flex readings of point sets.
+
+    Examples
+    --------
+    >>> data_domain(np.array([[1.0, 5.0, 0.0], [3.0, 2.0, 0.0]]), np.array([[0.0, 4.0, 9.0]]))
+    array([0., 3., 2., 5.])
+    """
+    data = np.concatenate([np.asarray(p, dtype=np.float64)[:, :2] for p in points])
+    return np.array([data[:, 0].min(), data[:, 0].max(), data[:, 1].min(), data[:, 1].max()])
+
+
+def widen_domain(domain, margin: float) -> np.ndarray:
+    """A LUT rectangle widened by ``margin`` times its extent on every side (unchanged for 0).
+
+    Examples
+    --------
+    >>> widen_domain([0.0, 100.0, 50.0, 150.0], 0.1)
+    array([-10., 110.,  40., 160.])
+    """
+    domain = np.asarray(domain, dtype=np.float64)
+    if not margin:
+        return domain
+    lo, hi = domain[0::2], domain[1::2]
+    span = hi - lo
+    return np.column_stack([lo - margin * span, hi + margin * span]).ravel()
+
+
 def fit_zero_abduction_surface(left, common, right, n_arc_samples, n_rotations, n_parabola_samples,
-                               lut_resolution, domain=None, rotation_range=(-80.0, 80.0)):
+                               lut_resolution, domain=None, rotation_range=(-80.0, 80.0), margin=0.0):
     """Fit the zero-abduction isosurface S0 of one abduction sensor: steps 1-4 of section 5.2.
 
     Parameters
@@ -461,9 +489,15 @@ def fit_zero_abduction_surface(left, common, right, n_arc_samples, n_rotations, 
         LUT nodes per axis (step 4).
     domain : array-like of shape (4,), optional
         LUT rectangle ``(lo_left, hi_left, lo_right, hi_right)``; by default
-        the bounding rectangle of the flex readings of the three trajectories.
+        the bounding rectangle of the flex readings of the three trajectories,
+        widened by ``margin`` (:func:`widen_domain`).
     rotation_range : (float, float), default=(-80.0, 80.0)
         Rotation search interval of step 3, in degrees.
+    margin : float, default=0.0
+        Fraction of the data's bounding box by which the cubics of step 2
+        run past it on every side before they are sampled, so that the
+        parabolas and the LUT follow the surface's own shape a little beyond
+        the data instead of stopping at its edge. 0 is the paper's box.
 
     Returns
     -------
@@ -512,14 +546,17 @@ def fit_zero_abduction_surface(left, common, right, n_arc_samples, n_rotations, 
     projected = [project_to_plane(points, planes.origin, direction)
                  for points, direction in zip((left, common, right), planes.directions)]
     cubics = fit_shared_cubics([x for x, _ in projected], [y for _, y in projected])
-    curves = sample_zero_abduction_curves(cubics, planes, data.min(axis=0), data.max(axis=0), n_arc_samples)
+    box_lo, box_hi = data.min(axis=0), data.max(axis=0)
+    if margin:
+        box_lo, box_hi = box_lo - margin * (box_hi - box_lo), box_hi + margin * (box_hi - box_lo)
+    curves = sample_zero_abduction_curves(cubics, planes, box_lo, box_hi, n_arc_samples)
     spine = fit_parabola_spine(*curves.points, n_rotations=n_rotations, n_samples=n_parabola_samples,
                                rotation_range=rotation_range)
 
     surface_points = np.concatenate([curves.points[1, :1], curves.points[:, 1:].reshape(-1, 3),
                                      spine.points[:, 1:-1].reshape(-1, 3)])
     if domain is None:
-        domain = (data[:, 0].min(), data[:, 0].max(), data[:, 1].min(), data[:, 1].max())
+        domain = widen_domain(data_domain(data), margin)
     lut, domain = tabulate_surface(surface_points, domain, lut_resolution)
     return {
         "x_left": planes.x_left,
