@@ -10,7 +10,7 @@ from sklearn.base import _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
 
 from ..hand._layouts import CYBERGLOVE_DEFAULT_GAIN
-from ..protocol._labels import TEST_MOTIONS, motion_groups, nominal_angles, select
+from ..protocol._labels import TEST_MOTIONS, WEDGE_MOTIONS, motion_groups, nominal_angles, select
 from ..protocol._steps import how_to_move, how_to_record, motions_used_by, steps_that_move
 from ._base import BaseCalibrator, CalibrationError, CalibrationWarning, reading_resolution
 
@@ -24,6 +24,8 @@ _COLUMNWISE_FROM_ROWS = 4096
 MIN_SPAN_IN_STEPS = 5
 #: The smallest noise a posture's readings are taken to have, in 8-bit counts (quantisation alone gives 0.29).
 MIN_NOISE_IN_COUNTS = 0.5
+#: The wedge's second point: the frames of its trajectories whose flexion is in this nearest fraction to flat.
+WEDGE_END_QUANTILE = 0.1
 _ON_UNMOVED = StrOptions({"warn", "raise"})
 
 
@@ -365,11 +367,21 @@ class LinearAbductionCalibrator(_TwoPointCalibrator):
     out_of_range : {"raise", "clip"}, default="raise"
         Readings outside the layout's count range, as in
         :class:`LinearFlexCalibrator`.
+    second_point : {"auto", "spread", "wedge"}, default="auto"
+        Where the line's second point (beside ``flat``) comes from:
+        ``"spread"``, the spread posture at its labelled angle; ``"wedge"``,
+        the zero-flex end of the pair's wedge trajectories (the frames whose
+        flexion is nearest the flat posture's, :data:`WEDGE_END_QUANTILE` of
+        them) at the wedge's known angle, the largest if several; ``"auto"``
+        the spread posture when its angle is labelled, else the wedge when it
+        was recorded, else the observed extremes. ``"wedge"`` without wedge
+        trajectories is refused.
 
     Attributes
     ----------
     columns_, sensors_, layout_, slope_, intercept_, points_, n_features_in_, feature_names_in_
-        As in :class:`LinearFlexCalibrator`.
+        As in :class:`LinearFlexCalibrator`; ``points_[sensor]["postures"]``
+        says which two points set the line.
 
     See Also
     --------
@@ -389,6 +401,75 @@ class LinearAbductionCalibrator(_TwoPointCalibrator):
     """
 
     _owner = "abduction"
+    _parameter_constraints: dict = {
+        **_TwoPointCalibrator._parameter_constraints,
+        "second_point": [StrOptions({"auto", "spread", "wedge"})],
+    }
+
+    def __init__(self, sensors=None, layout="auto", limits=None, quantile=0.01, on_unmoved="warn",
+                 out_of_range="raise", second_point="auto"):
+        super().__init__(sensors=sensors, layout=layout, limits=limits, quantile=quantile, on_unmoved=on_unmoved,
+                         out_of_range=out_of_range)
+        self.second_point = second_point
+
+    def fit(self, X, y=None):
+        try:
+            return super().fit(X, y)
+        finally:
+            self.__dict__.pop("_readings", None)  # the wedge point's flex readings, only while fitting
+
+    fit.__doc__ = _TwoPointCalibrator.fit.__doc__
+
+    def _validate_fit_data(self, X, y):
+        X, labels, owned = super()._validate_fit_data(X, y)
+        self._readings = X
+        return X, labels, owned
+
+    def _labelled_points(self, col, values, labels, layout):
+        spread = nominal_angles(labels, col.sensor or col.column)[select(labels, "spread")]
+        measured = bool(np.isfinite(spread).any() and np.nanmedian(np.abs(spread)) >= 1.0)
+        if self.second_point == "spread" or (self.second_point == "auto" and measured):
+            return super()._labelled_points(col, values, labels, layout)
+        wedge = self._wedge_point(col, values, labels, layout)
+        if wedge is None and self.second_point == "wedge":
+            raise CalibrationError(
+                f"second_point='wedge' needs the wedge trajectories of {col.column!r}'s pair with their nominal "
+                f"angle; record {how_to_record('wedge_both', layout[col.sensor].pair if col.sensor else '')}")
+        if wedge is None:
+            return super()._labelled_points(col, values, labels, layout)
+        flat = select(labels, "flat")
+        if not flat.any():
+            return None
+        angle = nominal_angles(labels, col.sensor or col.column)[flat]
+        flat_angle = float(np.nanmedian(angle)) if np.isfinite(angle).any() else 0.0
+        return {"source": "labels", "postures": ["flat", "wedge"], "readings": [float(np.median(values[flat])),
+                wedge[0]], "angles": [flat_angle, wedge[1]]}
+
+    def _wedge_point(self, col, values, labels, layout):
+        """(reading, angle) at the zero-flex end of the pair's wedge trajectories (posture A of the wedge), or None.
+
+        Of several wedge angles the largest is used, the point furthest from ``flat``.
+        """
+        if col.sensor is None or layout is None or layout[col.sensor].pair is None:
+            return None
+        pair = layout[col.sensor].pair
+        mask = select(labels, WEDGE_MOTIONS, pair=pair)
+        angles = nominal_angles(labels, col.sensor)
+        mask &= np.isfinite(angles)
+        if not mask.any():
+            return None
+        mask &= angles == np.max(angles[mask])
+        names = [str(n) for n in getattr(self, "feature_names_in_", layout.names)]
+        try:
+            flex = np.column_stack([self._readings[:, names.index(n)] for n in layout[col.sensor].neighbours])
+        except ValueError:
+            return None
+        flat = select(labels, "flat")
+        rest = np.median(flex[flat], axis=0) if flat.any() else np.min(flex[mask], axis=0)
+        # The wedge frames nearest the flat flexion: the fingers straight, the wedge between them.
+        distance = np.abs(flex[mask] - rest).max(axis=1)
+        nearest = distance <= np.quantile(distance, WEDGE_END_QUANTILE)
+        return float(np.median(values[mask][nearest])), float(np.max(angles[mask]))
 
 
 class RegressionCalibrator(_LinearCalibrator):
