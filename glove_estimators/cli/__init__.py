@@ -92,6 +92,10 @@ def build_parser() -> argparse.ArgumentParser:
                           "repetitions, none with a single one (default: 5)")
     fit.add_argument("--jobs", type=whole_number(1, allow_all_cores=True), default=None,
                      help="parallel jobs for CV and the grid search, or -1 for all cores (default: 1)")
+    fit.add_argument("--protocol", default="auto", choices=["auto", "ours", "paper"],
+                     help="ours learns the wedge trajectories (no measured spread needed); paper keeps them "
+                          "unlearned and takes the gain from the measured spread; auto: ours when the recording "
+                          "holds the wedges (default: %(default)s)")
     fit.set_defaults(handler=command_fit)
 
     apply = add_command("apply", help="calibrate a recording of raw counts into a CSV of angles",
@@ -141,7 +145,7 @@ def _glove_options(command, default_time_scale):
 
 
 def _add_glove_commands(add_command):
-    from ._record import command_record
+    from ._record import command_record, spread_degrees
     from ._stream import command_stream
 
     record = add_command("record", help="record the calibration protocol, guided and checked",
@@ -155,6 +159,9 @@ def _add_glove_commands(add_command):
                              "(default: %(default)s)")
     record.add_argument("--wedge-deg", type=positive_number("degrees"), default=25.0,
                         help="the wedge's angle (default: %(default)s)")
+    record.add_argument("--spread-deg", type=spread_degrees, metavar="DEG[,DEG,DEG]",
+                        help="the measured spread of each pair (index-middle, middle-ring, ring-pinky), or one for "
+                             "all; without it the spread posture's angle is left unknown")
     record.add_argument("--hold-seconds", type=positive_number("seconds"), default=1.5,
                         help="seconds per held posture (default: 1.5)")
     record.add_argument("--motion-seconds", type=positive_number("seconds"), default=4.0,

@@ -15,7 +15,8 @@ from sklearn.model_selection import GridSearchCV, cross_val_score
 from .._persistence import load, save
 from ..calibrators import comparison_pipelines, rezero, transform_in_chunks
 from ..evaluation import RepetitionSplit, get_scorer
-from ..hand._layouts import layout_for_columns
+from ..hand._layouts import PAIRS, layout_for_columns
+from ..protocol._labels import TEST_MOTIONS, motion_angles, select
 from ..recordings import WEDGE_MOTIONS, RecordingError, read_recording
 from .._pipeline import pipeline_steps
 from ._progress import ProgressBar
@@ -40,24 +41,53 @@ def log(message):
     print(message, file=sys.stderr, flush=True)
 
 
-def training_rows(y):
-    """Everything but the unlearned wedge trajectories (paper section 6)."""
-    return ~y["motion"].isin(WEDGE_MOTIONS).to_numpy()
+def training_rows(y, learned_wedge_deg=None):
+    """Everything but the test-only motions and the unlearned wedge trajectories (all of them in the paper's protocol)."""
+    wedge = y["motion"].isin(WEDGE_MOTIONS).to_numpy()
+    if learned_wedge_deg is not None:
+        wedge = wedge & (motion_angles(y) != float(learned_wedge_deg))
+    return ~wedge & ~y["motion"].isin(TEST_MOTIONS).to_numpy()
+
+
+def resolve_protocol(y, protocol="auto"):
+    """``("ours", wedge angle)`` or ``("paper", None)``: ours when every pair has its three wedge trajectories.
+
+    ``"auto"`` takes ours when the recording holds them, at one angle; ``"ours"`` refuses a recording without.
+    """
+    if protocol == "paper":
+        return "paper", None
+    wedges = select(y, WEDGE_MOTIONS)
+    angles = np.unique(motion_angles(y)[wedges])
+    angles = angles[np.isfinite(angles)]
+    complete = all(select(y, m, pair=p).any() for m in WEDGE_MOTIONS for p in PAIRS)
+    if complete and len(angles) == 1:
+        return "ours", float(angles[0])
+    if protocol == "auto":
+        return "paper", None
+    found = ", ".join(f"{a:g}" for a in angles) or "none"
+    raise UsageError(f"--protocol ours learns the wedge trajectories, so the recording needs all three of every "
+                     f"pair at one labelled angle (found angles: {found}{'' if complete else ', some missing'}); "
+                     f"record them (glove-calibrate record) or use --protocol paper")
 
 
 def fit_calibration(X, y, method="isosurface", lut_resolutions=None, n_splits=5, n_jobs=None,
-                    cross_validate=True):
+                    cross_validate=True, protocol="paper"):
     """Fit one of the comparison pipelines on a recording; cross-validate it and optionally grid-search the LUT.
 
-    Returns ``(pipeline, info)`` with the CV score and the chosen resolution in ``info``.
+    ``protocol`` is ``"paper"`` (wedges unlearned, the gain from the measured spread), ``"ours"`` (the
+    wedges learned, at their one angle) or ``"auto"`` (ours when the recording holds the wedges).
+    Returns ``(pipeline, info)`` with the protocol, the CV score and the chosen resolution in ``info``.
     """
     pipelines = comparison_pipelines()
     if method not in pipelines:
         raise CommandError(f"unknown method {method!r}; choose one of {', '.join(pipelines)}")
     pipeline = pipelines[method]
-    info = {"method": method}
+    protocol, learned = resolve_protocol(y, protocol)
+    info = {"method": method, "protocol": protocol}
+    if learned is not None:
+        info["learned_wedge_deg"] = learned
     n_reps = int(y["repetition"].nunique())
-    cv = RepetitionSplit(n_splits=min(n_splits, n_reps)) if n_reps >= 2 else None
+    cv = RepetitionSplit(n_splits=min(n_splits, n_reps), learned_wedge_deg=learned) if n_reps >= 2 else None
     scorer = get_scorer(CV_SCORER)
     if lut_resolutions:
         if method != "isosurface":
@@ -78,8 +108,8 @@ def fit_calibration(X, y, method="isosurface", lut_resolutions=None, n_splits=5,
         log(f"cross-validating {method} over {cv.n_splits} folds of repetitions ...")
         scores = cross_val_score(pipeline, X, y, cv=cv, scoring=scorer, n_jobs=n_jobs)
         info.update(cv_score=float(np.mean(scores)), cv_scorer=CV_SCORER, cv_folds=int(cv.n_splits))
-    train = training_rows(y)
-    log(f"fitting {method} on {int(train.sum())} samples ...")
+    train = training_rows(y, learned)
+    log(f"fitting {method} ({protocol} protocol) on {int(train.sum())} samples ...")
     pipeline.fit(X[train], y[train])
     info["fitted_at"] = _dt.datetime.now(_dt.timezone.utc).isoformat()
     return pipeline, info
@@ -91,7 +121,8 @@ def command_fit(args):
     if recording.y is None:
         raise CommandError(f"{args.recording} has no labels; fit needs a labelled calibration recording "
                            f"(record one with 'glove-calibrate record')")
-    pipeline, info = fit_calibration(recording.X, recording.y, args.method, args.grid_lut, args.cv, args.jobs)
+    pipeline, info = fit_calibration(recording.X, recording.y, args.method, args.grid_lut, args.cv, args.jobs,
+                                     protocol=getattr(args, "protocol", "auto"))
     info.update({k: recording.metadata.get(k) for k in ("glove_model", "handedness") if k in recording.metadata})
     info["recording"] = Path(args.recording).name
     path = save(pipeline, output, metadata=info)

@@ -120,6 +120,19 @@ class EmulatedUser:
         return 1 + max(key[3] for key in self._frames)
 
 
+def spread_degrees(text: str) -> dict:
+    """``--spread-deg``: one angle for every pair or three (index-middle, middle-ring, ring-pinky), in degrees."""
+    import argparse
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) not in (1, 3) or not all(np.isfinite(v) and v > 0 for v in values):
+        raise argparse.ArgumentTypeError(f"expected one positive angle in degrees or three separated by commas "
+                                         f"(index-middle, middle-ring, ring-pinky), got {text!r}")
+    return dict(zip(PAIR_SENSORS.values(), values * 3 if len(values) == 1 else values))
+
+
 def _motion_key(motion, pair, finger, repetition, angle):
     """A hashable motion identity: a wedge's angle is part of it, and NaN (no angle) becomes None."""
     return motion, pair, finger, int(repetition), None if angle is None or np.isnan(angle) else float(angle)
@@ -209,8 +222,10 @@ def command_record(args):
         raise UsageError(f"-o: {error}") from None
     check_output_file(output)
     check_output_file(output.with_suffix(".json"), "-o (its sidecar)")
+    # Unmeasured, the spread posture's angle stays unknown rather than taking the static constraints.
+    spread = getattr(args, "spread_deg", None) or {sensor: np.nan for sensor in PAIR_SENSORS.values()}
     steps = protocol_steps(args.repetitions, sample_rate_hz=args.rate, wedge_deg=args.wedge_deg,
-                           motion_s=args.motion_seconds, hold_s=args.hold_seconds)
+                           motion_s=args.motion_seconds, hold_s=args.hold_seconds, spread_deg=spread)
     ask = None if args.yes else _ask_terminal
     with open_glove(args.port, args.emulate, args.layout, args.seed, args.time_scale, args.emulate_mistake,
                     args.wedge_deg, args.rate, args.repetitions) as (source, perform):

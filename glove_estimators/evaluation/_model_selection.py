@@ -8,8 +8,8 @@ from joblib import Parallel, delayed
 from sklearn.base import clone
 from sklearn.model_selection import BaseCrossValidator
 
-from ..hand._layouts import PAIRS
-from ..protocol._labels import PAIR_MOTIONS, WEDGE_MOTIONS, check_labels, select
+from ..hand._layouts import PAIR_SENSORS, PAIRS
+from ..protocol._labels import PAIR_MOTIONS, TEST_MOTIONS, WEDGE_MOTIONS, check_labels, motion_angles, select
 from ..protocol._steps import needed_motions
 from ._scoring import angle_masks, calibrated_frame, error_statistics, signed_abduction_error
 
@@ -41,7 +41,14 @@ class RepetitionSplit(BaseCrossValidator):
         calibrators need (:data:`CALIBRATION_MOTIONS`); pass ``()`` to check
         nothing.
     exclude_from_train : sequence of str, default=WEDGE_MOTIONS
-        Motions never trained on.
+        Motions never trained on; the test-only motions
+        (:data:`~glove_estimators.protocol.TEST_MOTIONS`) never are either.
+    learned_wedge_deg : float, optional
+        Our protocol: the wedge trajectories at this nominal angle are part
+        of the calibration and stay in the training folds (every training
+        fold must then hold all three for every pair), while wedges at other
+        angles are only tested. By default none is learned (the paper's
+        protocol).
 
     Examples
     --------
@@ -56,10 +63,11 @@ class RepetitionSplit(BaseCrossValidator):
     False
     """
 
-    def __init__(self, n_splits=5, required_motions=None, exclude_from_train=WEDGE_MOTIONS):
+    def __init__(self, n_splits=5, required_motions=None, exclude_from_train=WEDGE_MOTIONS, learned_wedge_deg=None):
         self.n_splits = n_splits
         self.required_motions = required_motions
         self.exclude_from_train = exclude_from_train
+        self.learned_wedge_deg = learned_wedge_deg
 
     def get_n_splits(self, X=None, y=None, groups=None):
         return self.n_splits
@@ -80,8 +88,15 @@ class RepetitionSplit(BaseCrossValidator):
         if len(unique) < self.n_splits:
             raise FoldError(f"RepetitionSplit(n_splits={self.n_splits}) needs at least {self.n_splits} repetitions; "
                             f"the recording has {len(unique)} ({list(unique)}); record more or use fewer splits")
-        excluded = select(y, self.exclude_from_train) if len(self.exclude_from_train) else np.zeros(len(y), bool)
+        excluded = select(y, tuple(self.exclude_from_train) + TEST_MOTIONS)
         required = CALIBRATION_MOTIONS if self.required_motions is None else tuple(self.required_motions)
+        if self.learned_wedge_deg is not None:
+            learned = select(y, WEDGE_MOTIONS) & (motion_angles(y) == float(self.learned_wedge_deg))
+            if not learned.any():
+                raise FoldError(f"learned_wedge_deg={self.learned_wedge_deg!r}, but the recording holds no wedge "
+                                f"trajectory at that angle; it has {_wedge_angles_text(y)}")
+            excluded &= ~learned
+            required = required + tuple(m for m in WEDGE_MOTIONS if m not in required)
         for k, test_reps in enumerate(np.array_split(unique, self.n_splits)):
             in_test = np.isin(repetitions, test_reps)
             train = np.flatnonzero(~in_test & ~excluded)
@@ -100,9 +115,36 @@ class RepetitionSplit(BaseCrossValidator):
                                     f"fewer splits")
 
 
-def _fit_and_score(name, pipeline, X, y, train, test, fold):
+def _wedge_angles_text(y) -> str:
+    angles = np.unique(motion_angles(y)[select(y, WEDGE_MOTIONS)])
+    angles = angles[np.isfinite(angles)]
+    return "wedges at " + ", ".join(f"{a:g}" for a in angles) + " degrees" if len(angles) else "no labelled wedge"
+
+
+#: The evaluation protocols of :func:`compare`.
+PROTOCOLS = ("paper", "ours")
+
+
+def without_measured_spread(y: pd.DataFrame) -> pd.DataFrame:
+    """``y`` with the spread posture's abduction angles unknown (NaN): our protocol measures no spread.
+
+    Examples
+    --------
+    >>> from glove_estimators import simulate_session
+    >>> _, y = simulate_session(seed=0, n_repetitions=1)
+    >>> bool(without_measured_spread(y).loc[y["motion"] == "spread", "ring_middle_abduction"].isna().all())
+    True
+    """
+    out = y.copy()
+    sensors = [s for s in PAIR_SENSORS.values() if s in out.columns]
+    out.loc[select(y, "spread"), sensors] = np.nan
+    return out
+
+
+def _fit_and_score(name, pipeline, X, y, train, test, fold, protocol="paper"):
     """Fit one pipeline on one fold; return its signed abduction errors per (pair, motion, angle) of the test fold."""
-    fitted = clone(pipeline).fit(X.iloc[train], y.iloc[train])
+    y_train = y.iloc[train] if protocol == "paper" else without_measured_spread(y.iloc[train])
+    fitted = clone(pipeline).fit(X.iloc[train], y_train)
     y_test = y.iloc[test]
     angles = calibrated_frame(fitted, X.iloc[test])
     errors = {}
@@ -113,7 +155,8 @@ def _fit_and_score(name, pipeline, X, y, train, test, fold):
     return name, fold, errors
 
 
-def compare(pipelines: dict, X: pd.DataFrame, y: pd.DataFrame, cv=None, n_jobs=None) -> pd.DataFrame:
+def compare(pipelines: dict, X: pd.DataFrame, y: pd.DataFrame, cv=None, n_jobs=None, protocol="paper",
+            learned_wedge_deg=25.0) -> pd.DataFrame:
     """Cross-validate several calibrations on one recording and tabulate their abduction errors.
 
     Every pipeline is fitted on each training fold and scored on the held-out
@@ -132,6 +175,15 @@ def compare(pipelines: dict, X: pd.DataFrame, y: pd.DataFrame, cv=None, n_jobs=N
     n_jobs : int, optional
         Fits run through joblib, so ``joblib.parallel_config(backend="dask")``
         spreads them over a Dask cluster.
+    protocol : {"paper", "ours"}, default="paper"
+        ``"paper"``: the wedges are never trained on and the gain comes from
+        the measured spread (the paper's section 6). ``"ours"``: the wedges
+        at ``learned_wedge_deg`` are part of the calibration, the spread
+        angle is not measured (:func:`without_measured_spread`), and every
+        other wedge angle is only tested. Every pipeline gets the same
+        training data.
+    learned_wedge_deg : float, default=25.0
+        Our protocol's learned wedge angle (the default ``cv`` under ``"ours"``).
 
     Returns
     -------
@@ -152,11 +204,15 @@ def compare(pipelines: dict, X: pd.DataFrame, y: pd.DataFrame, cv=None, n_jobs=N
     'isosurface'
     """
     y = check_labels(y, len(X))
+    if protocol not in PROTOCOLS:
+        raise ValueError(f"unknown protocol {protocol!r}; use 'paper' (wedges unlearned, the spread measured) or "
+                         f"'ours' (the {learned_wedge_deg:g}-degree wedge learned, the spread not measured)")
     if cv is None:
-        cv = RepetitionSplit(n_splits=min(5, y["repetition"].nunique()))
+        cv = RepetitionSplit(n_splits=min(5, y["repetition"].nunique()),
+                             learned_wedge_deg=learned_wedge_deg if protocol == "ours" else None)
     folds = list(cv.split(X, y))
     results = Parallel(n_jobs=n_jobs)(
-        delayed(_fit_and_score)(name, pipeline, X, y, train, test, k)
+        delayed(_fit_and_score)(name, pipeline, X, y, train, test, k, protocol)
         for name, pipeline in pipelines.items() for k, (train, test) in enumerate(folds))
     pooled = {}
     for name, _, errors in results:
