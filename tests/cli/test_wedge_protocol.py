@@ -43,7 +43,7 @@ def test_protocol_resolution_and_training_rows():
     one = ~(select(y, WEDGE_MOTIONS) & (motion_angles(y) == 12.5))
     assert resolve_protocol(y[one], "auto") == ("ours", 25.0)
     rows = training_rows(y, 25.0)
-    assert set(y.loc[rows & select(y, WEDGE_MOTIONS), "ring_middle_abduction"]) == {25.0}
+    assert set(motion_angles(y)[rows & select(y, WEDGE_MOTIONS)]) == {25.0}
     assert not y.loc[rows, "motion"].eq("zero_deep").any()
     assert not select(y[training_rows(y)], WEDGE_MOTIONS).any()
 
