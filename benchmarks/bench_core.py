@@ -281,7 +281,35 @@ def log_log_slope(frame: pd.DataFrame, series: str, min_x=None) -> float:
     return float(np.polyfit(np.log(part["x"]), np.log(part["seconds"]), 1)[0])
 
 
+def bench_wedge(n=1_000_000, repeats=5):
+    """Issue 11: the two-surface isosurface pipeline (our protocol: the 25-degree wedge learned, no spread angle)
+    against the two-point linear pipeline on the same training data, and its fit against the session's duration."""
+    from glove_estimators import comparison_pipelines
+    from glove_estimators.evaluation import without_measured_spread
+    from glove_estimators.protocol import TEST_MOTIONS
+
+    X, y = session()
+    duration = len(X) / X.attrs["sample_rate_hz"]
+    train = ~y["motion"].isin(TEST_MOTIONS).to_numpy()
+    X_train, y_train = X[train], without_measured_spread(y[train])
+    pipes = {name: comparison_pipelines()[name] for name in ("isosurface", "linear")}
+    fit_s = median_time(lambda: pipes["isosurface"].fit(X_train, y_train), repeats=3, warmup=0)
+    pipes["linear"].fit(X_train, y_train)
+    assert pipes["isosurface"].steps[0][1].gain_sources_ == ["wedge"] * 3
+    big = tiled(X, n)
+    times = compare_times({name: (lambda pipe=pipe: pipe.transform(big)) for name, pipe in pipes.items()},
+                          repeats=repeats)
+    return {"n": n, "two_surface_s": times["isosurface"], "linear_s": times["linear"],
+            "two_surface_speed_vs_linear": times["linear"] / times["isosurface"],
+            "fit_s": fit_s, "session_s": duration, "fit_fraction_of_session": fit_s / duration}
+
+
 if __name__ == "__main__":
+    import sys
+
+    if sys.argv[1:] == ["wedge"]:
+        print(bench_wedge())
+        raise SystemExit
     print(bench_lookup())
     print(bench_transform())
     print(bench_latency())
