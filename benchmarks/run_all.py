@@ -63,6 +63,9 @@ def run(sizes: dict, log) -> dict:
     log("figure 4: fit and grid search")
     results["fit"] = bench_core.bench_fit(grid=sizes["grid"])
 
+    log("the two-surface gain (issue 11)")
+    results["wedge"] = bench_core.bench_wedge(sizes["transform_n"])
+
     log("figure 5: parser")
     results["parser"] = parser_headline(sizes["parser_n"])
     results["parser_cases"] = bench_parser.bench(sizes["parser_n"])
@@ -202,6 +205,42 @@ def plot(scaling: pd.DataFrame, path: Path):
     figure.savefig(path)
 
 
+def wedge_gates(wedge) -> list[dict]:
+    """The issue-11 rows: the two-surface transform against the linear one, and its fit against the session."""
+    if not wedge:
+        return []
+    return [
+        {"#": "11", "figure": f"two-surface isosurface pipeline speed (gain=\"wedge\", our protocol) / linear "
+                              f"two-point pipeline speed, {wedge['n']:,} × 22",
+         "measured": f"{wedge['two_surface_speed_vs_linear']:.2f}",
+         "absolute": f"[two-surface {wedge['two_surface_s']:.3f} s, linear {wedge['linear_s']:.3f} s]",
+         "target": "≥ 0.5", "kind": "hard", "status": status(wedge["two_surface_speed_vs_linear"] >= 0.5)},
+        {"#": "11", "figure": "fit of the two-surface isosurface pipeline (wedges learned, no spread angle) vs the "
+                              "session's duration",
+         "measured": f"{wedge['fit_fraction_of_session']:.2%}",
+         "absolute": f"[{wedge['fit_s']:.2f} s of a {wedge['session_s']:.0f} s session]",
+         "target": "≤ 1%", "kind": "hard", "status": status(wedge["fit_fraction_of_session"] <= 0.01)},
+    ]
+
+
+def wedge_section(wedge) -> list[str]:
+    if not wedge:
+        return []
+    return [
+        "## The two-surface gain (issue 11)",
+        "",
+        "`bench_core.bench_wedge()`: the simulated session with its 25-degree wedges learned and the spread",
+        "angle unknown, so that every abduction sensor takes `gain=\"wedge\"`; the linear pipeline fits on the",
+        "same data (its second point from the wedges), and the two transforms are timed interleaved.",
+        "",
+        markdown_table([{"what": "two-surface isosurface pipeline transform", "seconds": wedge["two_surface_s"]},
+                        {"what": "linear two-point pipeline transform", "seconds": wedge["linear_s"]},
+                        {"what": "two-surface isosurface pipeline fit", "seconds": wedge["fit_s"]}],
+                       ["what", "seconds"]),
+        "",
+    ]
+
+
 def report(results: dict, command: str, plot_name: str) -> str:
     m = results["machine"]
     lookup = results["lookup"]
@@ -256,6 +295,7 @@ def report(results: dict, command: str, plot_name: str) -> str:
          "measured": f"{parser['vs_wire']:,.0f}× the wire", "absolute":
             f"[{parser['frames_per_s'] / 1e6:.1f} M frames/s]", "target": "≥ 2000×", "kind": "hard",
          "status": status(parser["vs_wire"] >= 2000)},
+        *wedge_gates(results.get("wedge")),
         *recordings_gates(results.get("recordings")),
         {"#": "memory", "figure": f"transform_in_chunks of {memory['n']:,} frames: tracemalloc peak above the input",
          "measured": f"{memory['chunked_peak_vs_output']:.2f}× the output", "absolute":
@@ -331,6 +371,7 @@ def report(results: dict, command: str, plot_name: str) -> str:
         "",
         markdown_table(fit, ["what", "seconds", "session_s", "fraction_of_session", "best"]),
         "",
+        *wedge_section(results.get("wedge")),
         "## 5. Parser throughput",
         "",
         f"The headline: the simulated session's counts streamed as 24-byte `S` records ({parser['bytes']:,} bytes),",
@@ -557,7 +598,7 @@ def main(argv=None):
     parser.add_argument("--output", type=Path, default=HERE.parent / "BENCHMARKS.md")
     parser.add_argument("--from-results", type=Path, metavar="JSON",
                         help="rewrite the report and the plot from a saved results.json, measuring nothing")
-    parser.add_argument("--only", choices=["recordings"],
+    parser.add_argument("--only", choices=["recordings", "wedge"],
                         help="measure this part alone and merge it into benchmarks/results.json")
     args = parser.parse_args(argv)
     sizes = QUICK if args.quick else FULL
@@ -571,8 +612,12 @@ def main(argv=None):
     if args.only:
         # One part measured anew; the others are kept from the last full run (their own dates stand in the report).
         results = json.loads((HERE / "results.json").read_text())
-        log("recordings: read and write, CSV and Parquet")
-        results["recordings"] = recordings(sizes)
+        if args.only == "recordings":
+            log("recordings: read and write, CSV and Parquet")
+            results["recordings"] = recordings(sizes)
+        else:
+            log("the two-surface gain (issue 11)")
+            results["wedge"] = bench_core.bench_wedge(sizes["transform_n"])
     else:
         results = json.loads(args.from_results.read_text()) if args.from_results else run(sizes, log)
     scaling = pd.DataFrame(results["scaling"])

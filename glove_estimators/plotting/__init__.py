@@ -9,7 +9,8 @@ Each function returns a :class:`matplotlib.figure.Figure` made without
 function                  the paper's
 ========================  =================================================
 plot_coupling_tables      Tables 1-3, beside the paper's numbers
-plot_isosurface           Figs. 5 and 6: trajectories, cubics, spine, S0
+plot_isosurface           Figs. 5 and 6: trajectories, cubics, spine, S0 (and S_w)
+plot_gain                 beyond the paper: the gain over the flex plane
 plot_abduction_traces     Figs. 7 and 9: abduction along the trajectories
 plot_regression_fit       Fig. 8: angle/sensor pairs and the fitted line
 plot_hand_postures        Fig. 10: virtual hands side by side
@@ -17,11 +18,12 @@ plot_hand_postures        Fig. 10: virtual hands side by side
 """
 
 from ._figures import (
-    METHOD_COLOURS, plot_abduction_traces, plot_coupling_tables, plot_hand_postures, plot_isosurface,
+    METHOD_COLOURS, plot_abduction_traces, plot_coupling_tables, plot_gain, plot_hand_postures, plot_isosurface,
     plot_regression_fit, save_figure,
 )
 
 __all__ = [
-    "METHOD_COLOURS", "plot_abduction_traces", "plot_coupling_tables", "plot_hand_postures", "plot_isosurface",
+    "METHOD_COLOURS", "plot_abduction_traces", "plot_coupling_tables", "plot_gain", "plot_hand_postures",
+    "plot_isosurface",
     "plot_regression_fit", "save_figure",
 ]

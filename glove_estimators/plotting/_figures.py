@@ -342,7 +342,9 @@ def plot_isosurface(calibrator, sensor: str, X=None, y=None, *, figsize=(11.0, 9
 
     curves, parabolas = surface["curve_samples"], surface["parabola_samples"]
     points, lut, domain = surface["surface_points"], surface["lut"], surface["domain"]
-    heights = np.concatenate([lut.ravel(), points[:, 2]] + [t[:, 2] for t in trajectories.values()])
+    wedge = surface.get("wedge_surface")
+    extra = [wedge["lut"].ravel()] if wedge is not None else []
+    heights = np.concatenate([lut.ravel(), points[:, 2]] + extra + [t[:, 2] for t in trajectories.values()])
     z_range = (heights.min(), heights.max())
 
     fig = _new_figure(figsize, layout=None)
@@ -379,11 +381,65 @@ def plot_isosurface(calibrator, sensor: str, X=None, y=None, *, figsize=(11.0, 9
     left_nodes, right_nodes = lut_grid(domain, lut.shape)
     grid_left, grid_right = np.meshgrid(left_nodes, right_nodes, indexing="ij")
     axes[3].plot_wireframe(grid_left, grid_right, lut, color="black", linewidth=0.3,
-                           rcount=min(lut.shape[0], 24), ccount=min(lut.shape[1], 24))
-    for ax in axes[:2]:
+                           rcount=min(lut.shape[0], 24), ccount=min(lut.shape[1], 24), label="S0")
+    if wedge is not None:  # the two-surface gain: S_w beside S0, on the shared domain
+        axes[3].plot_wireframe(grid_left, grid_right, wedge["lut"], color="tab:red", linewidth=0.3,
+                               rcount=min(lut.shape[0], 24), ccount=min(lut.shape[1], 24),
+                               label=f"S_w ({surface['wedge_angle']:g} deg wedge)")
+        axes[3].set_title("4. S0 and the wedge surface S_w, as look-up tables", fontsize=10)
+    for ax in axes[:2] + axes[3:] * (wedge is not None):
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7, loc="upper right")
-    fig.suptitle(f"Zero-abduction isosurface S0 of {sensor} (gain {surface['gain']:.3g} deg per unit)", fontsize=11)
+    where = " at posture A" if wedge is not None else ""
+    fig.suptitle(f"Zero-abduction isosurface S0 of {sensor} (gain {surface['gain']:.3g} deg per unit{where})",
+                 fontsize=11)
+    return fig
+
+
+def plot_gain(calibrator, sensor, figsize=(6.0, 5.0), resolution=60):
+    """The gain over the flex plane, degrees per reading unit: ``w / (S0 - S_w)`` or Eq. 2's constant.
+
+    Parameters
+    ----------
+    calibrator : IsosurfaceAbductionCalibrator or Pipeline
+        Fitted; in a pipeline the first isosurface step is used.
+    sensor : str
+        An abduction sensor it owns.
+    figsize : (float, float), default=(6.0, 5.0)
+    resolution : int, default=60
+        Points per axis of the image.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from glove_estimators import IsosurfaceAbductionCalibrator, simulate_session
+    >>> from glove_estimators.plotting import plot_gain
+    >>> X, y = simulate_session(seed=0, n_repetitions=1)
+    >>> calib = IsosurfaceAbductionCalibrator(lut_resolution=16, gain="wedge").fit(X, y)
+    >>> fig = plot_gain(calib, "ring_middle_abduction")
+    >>> fig.axes[0].get_title()[:27]
+    'ring_middle_abduction: gain'
+    """
+    step, _ = _find_fitted_step(calibrator, "surfaces_", "IsosurfaceAbductionCalibrator")
+    if sensor not in step.sensors_:
+        raise ValueError(f"the calibrator has no isosurface for {sensor!r}; it calibrated {', '.join(step.sensors_)}")
+    k = step.sensors_.index(sensor)
+    lo_left, hi_left, lo_right, hi_right = step.domains_[k]
+    left, right = np.linspace(lo_left, hi_left, resolution), np.linspace(lo_right, hi_right, resolution)
+    gain = np.array([[step.gain_at(k, a, b) for a in left] for b in right])
+    fig = _new_figure(figsize)
+    ax = fig.add_subplot(1, 1, 1)
+    image = ax.pcolormesh(left, right, gain, shading="auto", cmap="viridis")
+    fig.colorbar(image, ax=ax, label="degrees per reading unit")
+    left_name, right_name = step.surfaces_[sensor]["neighbours"]
+    ax.plot(*step.surfaces_[sensor]["plane_origin"], marker="o", color="white", label="posture A")
+    ax.set_xlabel(f"s_left: {left_name}")
+    ax.set_ylabel(f"s_right: {right_name}")
+    ax.legend(fontsize=8, loc="upper right")
+    ax.set_title(f"{sensor}: gain ({step.gain_sources_[k]})", fontsize=10)
     return fig
 
 

@@ -36,7 +36,7 @@ def test_every_target_of_the_issue_has_a_row(results):
     rows = target_rows(run_all.report(results, "benchmarks/run", "scaling.png"))
     targets = sorted(cells[4] for cells in rows.values())
     assert targets == sorted(["≥ 100×", "≥ 3×", "≥ 50%", "≤ 8×", "≥ 0.5", "≥ 25×", "≤ 1%", "≤ 10%", "≥ 2000×",
-                              "≤ 2×", "≤ 2×", "state whether linear in N"])
+                              "≤ 2×", "≤ 2×", "state whether linear in N", "≥ 0.5", "≤ 1%"])
 
 
 @pytest.mark.parametrize("key, value, target", [
@@ -44,6 +44,8 @@ def test_every_target_of_the_issue_has_a_row(results):
     (("transform", "isosurface_speed_vs_linear"), 0.49, "≥ 0.5"),
     (("parser", "vs_wire"), 1999.0, "≥ 2000×"),
     (("memory", "chunked_peak_vs_output"), 2.01, "≤ 2×"),
+    (("wedge", "two_surface_speed_vs_linear"), 0.49, "≥ 0.5"),
+    (("wedge", "fit_fraction_of_session"), 0.011, "≤ 1%"),
 ])
 def test_a_missed_target_says_so(results, key, value, target):
     changed = copy.deepcopy(results)
@@ -51,8 +53,9 @@ def test_a_missed_target_says_so(results, key, value, target):
     for part in key[:-1]:
         place = place[part]
     place[key[-1]] = value
-    rows = {cells[4]: cells for cells in target_rows(run_all.report(changed, "x", "y.png")).values()}
-    assert rows[target][6] == "**not met**"
+    before = [cells[6] for cells in target_rows(run_all.report(results, "x", "y.png")).values() if cells[4] == target]
+    after = [cells[6] for cells in target_rows(run_all.report(changed, "x", "y.png")).values() if cells[4] == target]
+    assert after.count("**not met**") == before.count("**not met**") + 1
 
 
 def test_the_linearnd_ceiling_is_stated_from_the_bound(results):
