@@ -90,3 +90,30 @@ save_figure(fig_zero, FIGURES / "compare_methods_zero.png")
 fig_wedge = plot_abduction_traces(angles, y.iloc[test], "index_middle",
                                   motions=("wedge_left", "wedge_both", "wedge_right"))
 save_figure(fig_wedge, FIGURES / "compare_methods_wedge.png")
+
+# %%
+# Our protocol: the wedge learned, no protractor
+# ----------------------------------------------
+# Beyond the paper, ``compare(..., protocol="ours")`` learns the 25-degree
+# wedge, leaves the spread angle unmeasured and tests on held-out repetitions
+# at 0, 12.5, 25 and 30 degrees, the 12.5- and 30-degree wedges never trained
+# on (physics ``"v3"``, which also records the ``zero_deep`` test motion). The
+# isosurface then takes its gain from the wedge surface (``gain="auto"``), the
+# linear baseline its second point from the wedge, and the regression fits the
+# wedges too; it is shown with both of its weightings.
+
+from glove_estimators import RegressionCalibrator, make_calibration_pipeline  # noqa: E402
+
+ours = []
+for seed in SEEDS:
+    X3, y3 = simulate_session(seed=seed, n_repetitions=N_REPETITIONS, wedge_angles=(25.0, 12.5, 30.0),
+                              physics="v3")
+    pipes = comparison_pipelines(lut_resolution=32)
+    pipes["regression (motion)"] = make_calibration_pipeline(RegressionCalibrator(weighting="motion"))
+    ours.append(compare(pipes, X3, y3, protocol="ours").assign(seed=seed))
+ours = pd.concat(ours, ignore_index=True)
+ours = ours[ours["motion"] != "zero_deep"]
+by_angle = (ours.groupby(["method", "angle"])[["rmse", "n"]].apply(pooled_rmse).unstack("angle")
+            .loc[["linear", "regression", "regression (motion)", "isosurface"]])
+print("Our protocol: abduction RMSE in degrees by nominal angle, pooled over pairs and users:")
+print(by_angle.round(2).to_string())
