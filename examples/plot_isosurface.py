@@ -62,13 +62,13 @@ save_figure(fig_ring_pinky, FIGURES / "isosurface_pinky_ring.png")
 # look-up table stays within a few counts of it.
 
 held_out = y.iloc[test]
-for sensor, surface in calibrator.surfaces_.items():
+for k, (sensor, surface) in enumerate(calibrator.surfaces_.items()):
     left, right = surface["neighbours"]
     pair = simulator.layout[sensor].pair
     mask = held_out["motion"].str.startswith("zero_").to_numpy() & (held_out["pair"] == pair).to_numpy()
     s_left, s_right = (X.iloc[test][name].to_numpy()[mask] for name in (left, right))
-    fitted = lut_lookup(surface["lut"], surface["domain"], s_left, s_right)
+    fitted = lut_lookup(calibrator.luts_[k], calibrator.domains_[k], s_left, s_right)
     truth = simulator.true_zero_abduction_reading(pair, s_left, s_right)
     print(f"{sensor:24s} S0 error on held-out zero trajectories: "
-          f"RMSE {np.sqrt(np.mean((fitted - truth) ** 2)):.2f} counts, gain {surface['gain']:.3f} deg/count "
+          f"RMSE {np.sqrt(np.mean((fitted - truth) ** 2)):.2f} counts, gain {calibrator.gains_[k]:.3f} deg/count "
           f"(simulator: {simulator.true_abduction_gain(pair):.3f})")

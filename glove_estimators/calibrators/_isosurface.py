@@ -171,10 +171,13 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         once so that transform does not redo them on every call.
     domains_ : ndarray of shape (n_sensors, 4)
         Each LUT's rectangle ``(lo_left, hi_left, lo_right, hi_right)``.
+    origins_ : ndarray of shape (n_sensors, 2)
+        Posture A, the trajectories' common origin, in flex readings
+        (moved by :func:`~glove_estimators.calibrators.rezero`).
     surfaces_ : dict
-        Per sensor, everything fitted (planes, cubic coefficients, curve and
-        parabola samples, the triangulated points, the LUT) as plain arrays,
-        ready to plot, ``n_spikes``: per trajectory, the samples left out as
+        Per sensor, the diagnostics of the fit (planes, cubic coefficients,
+        curve and parabola samples, the triangulated points) as plain arrays,
+        ready to plot; the LUT, domain and gain are in the arrays above only, ``n_spikes``: per trajectory, the samples left out as
         spikes, ``gain_source`` and, for a two-surface sensor,
         ``wedge_surface`` (the same for S_w) and ``wedge_angle``.
     layout_ : str or None
@@ -227,6 +230,13 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         "denominator_floors_": np.empty(0),
     }
 
+    def __setstate__(self, state):
+        # A calibration saved before origins_ kept posture A (and a copy of the LUT) in surfaces_ only.
+        if "n_features_in_" in state and "origins_" not in state:
+            state["origins_"] = np.array([state["surfaces_"][name]["plane_origin"] for name in state["sensors_"]],
+                                         dtype=np.float64).reshape(-1, 2)
+        super().__setstate__(state)
+
     def __init__(self, lut_resolution=64, n_arc_samples=16, n_rotations=161, n_parabola_samples=9,
                  sensors=None, layout="auto", out_of_domain="clamp", out_of_range="raise", gain="auto",
                  extrapolation_margin=0.1):
@@ -261,7 +271,7 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         X, labels, owned = self._validate_fit_data(X, y)
         margin = float(self.extrapolation_margin)
         neighbours, luts, domains, gains, self.surfaces_ = [], [], [], [], {}
-        wedge_sensors, wedge_angles, wedge_luts, floors = [], [], [], []
+        wedge_sensors, wedge_angles, wedge_luts, floors, origins = [], [], [], [], []
         for k, col in enumerate(owned):
             left, right, pair = self._neighbours(col, X.shape[1])
             trajectories, n_spikes = {}, {}
@@ -291,16 +301,21 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
             else:
                 surface["gain"] = self._gain(X, labels, col, left, right, pair, surface)
             surface["neighbours"] = [self._column_name(left), self._column_name(right)]
-            self.surfaces_[col.column] = surface
             neighbours.append((left, right))
-            luts.append(surface["lut"])
-            domains.append(surface["domain"])
-            gains.append(surface["gain"])
+            # The fitted state lives once, in the arrays below; surfaces_ keeps the diagnostics to plot.
+            luts.append(surface.pop("lut"))
+            domains.append(surface.pop("domain"))
+            gains.append(surface.pop("gain"))
+            origins.append(surface["plane_origin"])
+            if source == "wedge":
+                del surface["wedge_surface"]["lut"], surface["wedge_surface"]["domain"]
+            self.surfaces_[col.column] = surface
         self._record_ownership(owned)
         self.neighbour_columns_ = np.array(neighbours, dtype=np.intp).reshape(-1, 2)
         self.luts_ = np.array(luts, dtype=np.float64)
         self.domains_ = np.array(domains, dtype=np.float64)
         self.gains_ = np.array(gains, dtype=np.float64)
+        self.origins_ = np.array(origins, dtype=np.float64).reshape(-1, 2)
         self.lut_coefficients_ = np.array([bilinear_coefficients(lut) for lut in self.luts_]).reshape(
             len(owned), 4, -1)
         self.wedge_sensors_ = np.array(wedge_sensors, dtype=np.intp)

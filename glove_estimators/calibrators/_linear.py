@@ -501,10 +501,14 @@ class RegressionCalibrator(_LinearCalibrator):
     weighting : {"sample", "motion"}, default="sample"
         ``"sample"`` weighs every labelled sample alike, as the baseline is
         described (a line through every angle/sensor pair). ``"motion"``
-        gives every recorded motion (motion, pair, finger, repetition) the
-        same total weight, closer to the handful of posture points of the
-        paper's Fig. 8: long trajectories then no longer outvote a short
-        posture such as ``spread``.
+        gives every recorded motion (motion, pair, finger, repetition and
+        nominal angle, :func:`~glove_estimators.protocol.motion_groups`) the
+        same total weight, one point's worth each, like the handful of
+        posture points of the paper's Fig. 8: long trajectories then no
+        longer outvote a short posture such as ``spread``, and wedges at two
+        angles count twice. ``"sample"`` stays the default because it is the
+        baseline as the literature states it; a comparison should report
+        both and keep the stronger per case.
     on_unmoved : {"warn", "raise"}, default="warn"
         As in :class:`LinearFlexCalibrator`: a sensor whose labelled readings
         have no spread, or that barely moved at all, falls back to the

@@ -94,9 +94,8 @@ def _rezero_linear(step, medians, flat_angles):
 def _rezero_isosurface(step, medians, flat_angles):
     rows = []
     for k, (position, sensor) in enumerate(zip(step.columns_, step.sensors_, strict=True)):
-        surface = step.surfaces_[sensor]
         left, right = step.neighbour_columns_[k]
-        flex_drift = medians[[left, right]] - np.asarray(surface["plane_origin"], dtype=float)
+        flex_drift = medians[[left, right]] - step.origins_[k]
         step.domains_[k] += np.repeat(flex_drift, 2)
         # At the flat posture's abduction, S0 - s_abd must equal angle / gain.
         s0 = float(lut_lookup(step.luts_[k], step.domains_[k], medians[left], medians[right]))
@@ -107,7 +106,6 @@ def _rezero_isosurface(step, medians, flat_angles):
         for j in np.flatnonzero(step.wedge_sensors_ == k):  # an offset moves the wedge surface with S0
             step.wedge_luts_[j] -= error
             step.wedge_lut_coefficients_[j] = bilinear_coefficients(step.wedge_luts_[j])
-        surface["plane_origin"] = np.asarray(surface["plane_origin"], dtype=float) + flex_drift
-        surface["domain"], surface["lut"] = step.domains_[k].copy(), step.luts_[k].copy()
+        step.origins_[k] += flex_drift
         rows.append((sensor, type(step).__name__, -error, error * step.gains_[k]))
     return rows

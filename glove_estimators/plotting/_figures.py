@@ -341,9 +341,11 @@ def plot_isosurface(calibrator, sensor: str, X=None, y=None, *, figsize=(11.0, 9
             trajectories[motion] = seen[[left_name, right_name, sensor]].to_numpy(dtype=float)[mask]
 
     curves, parabolas = surface["curve_samples"], surface["parabola_samples"]
-    points, lut, domain = surface["surface_points"], surface["lut"], surface["domain"]
-    wedge = surface.get("wedge_surface")
-    extra = [wedge["lut"].ravel()] if wedge is not None else []
+    k = step.sensors_.index(sensor)
+    points, lut, domain, gain = surface["surface_points"], step.luts_[k], step.domains_[k], step.gains_[k]
+    at = np.flatnonzero(getattr(step, "wedge_sensors_", np.empty(0, int)) == k)
+    wedge = step.wedge_luts_[at[0]] if len(at) else None
+    extra = [wedge.ravel()] if wedge is not None else []
     heights = np.concatenate([lut.ravel(), points[:, 2]] + extra + [t[:, 2] for t in trajectories.values()])
     z_range = (heights.min(), heights.max())
 
@@ -352,7 +354,7 @@ def plot_isosurface(calibrator, sensor: str, X=None, y=None, *, figsize=(11.0, 9
     titles = ("1. zero trajectories and their planes", "2. shared cubics, sampled by arc length",
               "3. parabola spine through each triplet", "4. triangulated S0 and its look-up table")
     axes = [_add_3d_axes(fig, 2, 2, k + 1) for k in range(4)]
-    view = view or _side_view(surface)
+    view = view or _side_view(surface, domain)
     for k, ax in enumerate(axes):
         ax.view_init(*view)
         ax.set_title(titles[k], fontsize=10)
@@ -383,7 +385,7 @@ def plot_isosurface(calibrator, sensor: str, X=None, y=None, *, figsize=(11.0, 9
     axes[3].plot_wireframe(grid_left, grid_right, lut, color="black", linewidth=0.3,
                            rcount=min(lut.shape[0], 24), ccount=min(lut.shape[1], 24), label="S0")
     if wedge is not None:  # the two-surface gain: S_w beside S0, on the shared domain
-        axes[3].plot_wireframe(grid_left, grid_right, wedge["lut"], color="tab:red", linewidth=0.3,
+        axes[3].plot_wireframe(grid_left, grid_right, wedge, color="tab:red", linewidth=0.3,
                                rcount=min(lut.shape[0], 24), ccount=min(lut.shape[1], 24),
                                label=f"S_w ({surface['wedge_angle']:g} deg wedge)")
         axes[3].set_title("4. S0 and the wedge surface S_w, as look-up tables", fontsize=10)
@@ -391,7 +393,7 @@ def plot_isosurface(calibrator, sensor: str, X=None, y=None, *, figsize=(11.0, 9
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7, loc="upper right")
     where = " at posture A" if wedge is not None else ""
-    fig.suptitle(f"Zero-abduction isosurface S0 of {sensor} (gain {surface['gain']:.3g} deg per unit{where})",
+    fig.suptitle(f"Zero-abduction isosurface S0 of {sensor} (gain {gain:.3g} deg per unit{where})",
                  fontsize=11)
     return fig
 
@@ -435,7 +437,7 @@ def plot_gain(calibrator, sensor, figsize=(6.0, 5.0), resolution=60):
     image = ax.pcolormesh(left, right, gain, shading="auto", cmap="viridis")
     fig.colorbar(image, ax=ax, label="degrees per reading unit")
     left_name, right_name = step.surfaces_[sensor]["neighbours"]
-    ax.plot(*step.surfaces_[sensor]["plane_origin"], marker="o", color="white", label="posture A")
+    ax.plot(*step.origins_[k], marker="o", color="white", label="posture A")
     ax.set_xlabel(f"s_left: {left_name}")
     ax.set_ylabel(f"s_right: {right_name}")
     ax.legend(fontsize=8, loc="upper right")
@@ -443,9 +445,9 @@ def plot_gain(calibrator, sensor, figsize=(6.0, 5.0), resolution=60):
     return fig
 
 
-def _side_view(surface):
+def _side_view(surface, domain):
     """Elevation and azimuth that see the ``both`` plane from the side, in the axes' own scaling."""
-    lo_left, hi_left, lo_right, hi_right = surface["domain"]
+    lo_left, hi_left, lo_right, hi_right = domain
     d_left, d_right = surface["plane_directions"][1]
     along = np.degrees(np.arctan2(d_right / (hi_right - lo_right), d_left / (hi_left - lo_left)))
     return 25.0, float(along - 75.0)

@@ -303,7 +303,7 @@ def test_set_params_lut_resolution_changes_the_fitted_lut(session22, fitted22):
     assert estimator.get_params()["lut_resolution"] == 16
     estimator.fit(session22.X_train, session22.y_train)
     assert estimator.luts_.shape == (3, 16, 16)
-    assert all(surface["lut"].shape == (16, 16) for surface in estimator.surfaces_.values())
+    assert estimator.luts_.shape[1:] == (16, 16)
     assert fitted22["IsosurfaceAbductionCalibrator"].luts_.shape == (3, 32, 32)
 
 
@@ -657,10 +657,10 @@ def test_count_out_of_domain_counts_and_does_not_change_the_estimator(fitted22, 
 
 
 SURFACE_KEYS = {"x_left", "x_right", "x_middle_angle", "plane_origin", "plane_directions", "cubic_coefficients",
-                "curve_samples", "parabola_samples", "surface_points", "lut", "domain", "gain", "neighbours"}
+                "curve_samples", "parabola_samples", "surface_points", "neighbours"}
 
 
-def test_surfaces_hold_planes_cubics_samples_lut_domain_and_gain(fitted22):
+def test_surfaces_hold_the_diagnostics_and_the_arrays_the_fitted_state(fitted22):
     estimator = fitted22["IsosurfaceAbductionCalibrator"]
     layout = get_layout("cyberglove_22")
     assert list(estimator.surfaces_) == estimator.sensors_ == list(ABDUCTION)
@@ -671,10 +671,9 @@ def test_surfaces_hold_planes_cubics_samples_lut_domain_and_gain(fitted22):
         assert surface["cubic_coefficients"].shape == (3, 4)
         assert surface["curve_samples"].shape == (3, estimator.n_arc_samples, 3)
         assert surface["parabola_samples"].shape[1:] == (estimator.n_parabola_samples, 3)
-        assert_array_equal(surface["lut"], estimator.luts_[k])
-        assert surface["lut"].shape == (estimator.lut_resolution,) * 2
-        assert_array_equal(surface["domain"], estimator.domains_[k])
-        assert surface["gain"] == estimator.gains_[k]
+        assert not {"lut", "domain", "gain"} & set(surface)  # kept once, in the arrays
+        assert estimator.luts_[k].shape == (estimator.lut_resolution,) * 2
+        assert_array_equal(estimator.origins_[k], surface["plane_origin"])
 
 
 def test_gain_maps_the_spread_posture_to_a_positive_angle_near_its_nominal(session22, fitted22):

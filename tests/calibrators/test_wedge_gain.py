@@ -146,3 +146,24 @@ def test_rezero_moves_both_surfaces(session, wedge_fit):
     for k in range(3):
         np.testing.assert_allclose(fixed.wedge_luts_[k] - wedge_fit.wedge_luts_[k],
                                    fixed.luts_[k] - wedge_fit.luts_[k])
+
+
+def test_a_calibration_saved_before_the_wedge_gain_transforms_and_rezeroes_as_before():
+    import warnings
+
+    import pandas as pd
+
+    from glove_estimators import load
+
+    data = Path(__file__).parents[1] / "deploy" / "data"
+    expected = np.load(data / "format1_isosurface_expected.npz")
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".* was written with ", category=UserWarning)
+        pipeline = load(data / "format1_isosurface.skops")
+    step = pipeline.steps[0][1]
+    assert step.gain_sources_ == ["spread"] * 3 and step.wedge_luts_.shape[0] == 0
+    np.testing.assert_array_equal(step.origins_, [s["plane_origin"] for s in step.surfaces_.values()])
+    counts = pd.DataFrame(expected["counts"], columns=list(expected["columns"]))
+    np.testing.assert_array_equal(pipeline.transform(counts).to_numpy(), expected["angles"])
+    fixed, drift = rezero(pipeline, counts.iloc[:20])
+    assert len(drift) and np.isfinite(fixed.transform(counts).to_numpy()).all()
