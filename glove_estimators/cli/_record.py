@@ -14,7 +14,7 @@ import pandas as pd
 
 from ..hand._layouts import FINGERS, PAIR_SENSORS
 from ..io import GloveEmulator, find_glove_port, record_session, source_for_layout
-from ..protocol import MotionStep, ProtocolTiming, motion_steps
+from ..protocol import MotionStep, ProtocolTiming, motion_keys, motion_steps
 from ..recordings import RecordingError, recording_paths, write_recording
 from ..simulation import GloveSimulator
 from ._commands import CommandError, UsageError, check_output_file, log
@@ -99,25 +99,44 @@ class EmulatedUser:
         self.emulator, self.simulator, self.wedge_deg = emulator, simulator, wedge_deg
         self.mistakes = set(mistakes)
         X, y = simulator.record_session(n_repetitions=n_repetitions, wedge_deg=wedge_deg)
-        keys = list(zip(y["motion"], y["pair"], y["finger"], y["repetition"], strict=True))
+        keys = [_motion_key(*key) for key in motion_keys(y).itertuples(index=False)]
         rows = {}
         for row, key in enumerate(keys):
             rows.setdefault(key, []).append(row)
         counts = X.to_numpy()
         self._frames = {key: counts[positions] for key, positions in rows.items()}
-        self._flat = self._frames[("flat", "", "", 0)]
+        self._flat = self._frames[_motion_key("flat", "", "", 0, np.nan)]
 
     def perform(self, step: MotionStep):
         if step.motion in self.mistakes:
             self.mistakes.discard(step.motion)
             self.emulator.set_frames(self._flat)
             return
-        key = (step.motion, step.pair, step.finger, step.repetition % self.n_repetitions)
+        key = _motion_key(step.motion, step.pair, step.finger, step.repetition % self.n_repetitions,
+                          step.angles.get(PAIR_SENSORS.get(step.pair), np.nan))
         self.emulator.set_frames(self._frames[key])
 
     @property
     def n_repetitions(self):
         return 1 + max(key[3] for key in self._frames)
+
+
+def spread_degrees(text: str) -> dict:
+    """``--spread-deg``: one angle for every pair or three (index-middle, middle-ring, ring-pinky), in degrees."""
+    import argparse
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) not in (1, 3) or not all(np.isfinite(v) and v > 0 for v in values):
+        raise argparse.ArgumentTypeError(f"expected one positive angle in degrees or three separated by commas "
+                                         f"(index-middle, middle-ring, ring-pinky), got {text!r}")
+    return dict(zip(PAIR_SENSORS.values(), values * 3 if len(values) == 1 else values))
+
+
+def _motion_key(motion, pair, finger, repetition, angle):
+    """A hashable motion identity: a wedge's angle is part of it, and NaN (no angle) becomes None."""
+    return motion, pair, finger, int(repetition), None if angle is None or np.isnan(angle) else float(angle)
 
 
 def guided_recording(source, steps, wedge_deg=25.0, ask=None, perform=None, max_attempts=3, out=None,
@@ -219,8 +238,10 @@ def command_record(args):
         raise UsageError(f"-o: {error}") from None
     check_output_file(output)
     check_output_file(output.with_suffix(".json"), "-o (its sidecar)")
+    # Unmeasured, the spread posture's angle stays unknown rather than taking the static constraints.
+    spread = getattr(args, "spread_deg", None) or {sensor: np.nan for sensor in PAIR_SENSORS.values()}
     steps = protocol_steps(args.repetitions, sample_rate_hz=args.rate, wedge_deg=args.wedge_deg,
-                           motion_s=args.motion_seconds, hold_s=args.hold_seconds)
+                           motion_s=args.motion_seconds, hold_s=args.hold_seconds, spread_deg=spread)
     ask = None if args.yes else _ask_terminal
     with open_glove(args.port, args.emulate, args.layout, args.seed, args.time_scale, args.emulate_mistake,
                     args.wedge_deg, args.rate, args.repetitions) as (source, perform):
