@@ -81,10 +81,11 @@ def headline(n_frames=1_000_000):
     parsed, _ = parse_cyberglove3_stream(data, clean_end=True)
     if not np.array_equal(parsed, counts):
         raise AssertionError("the CyberGlove III parser did not return the frames that were sent")
-    row = bench(n_frames)[0]
+    cases = bench(n_frames)
+    row = cases[0]
     return {"n": n_frames, "bytes": len(data), "seconds": row["seconds"], "frames_per_s": row["frames_per_s"],
             "vs_100hz_stream": row["x_100hz_stream"], "vs_cyberglove2_batch": row["vs_cyberglove2_batch"],
-            "target": TARGET_X_STREAM, "met": row["x_100hz_stream"] >= TARGET_X_STREAM}
+            "target": TARGET_X_STREAM, "met": row["x_100hz_stream"] >= TARGET_X_STREAM, "cases": cases}
 
 
 if __name__ == "__main__":

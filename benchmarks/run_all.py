@@ -23,6 +23,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 import bench_core  # noqa: E402
+import bench_cyberglove3_parser  # noqa: E402
 import bench_parser  # noqa: E402
 import bench_recordings  # noqa: E402
 from _harness import machine, markdown_table, median_time  # noqa: E402
@@ -69,6 +70,9 @@ def run(sizes: dict, log) -> dict:
     log("figure 5: parser")
     results["parser"] = parser_headline(sizes["parser_n"])
     results["parser_cases"] = bench_parser.bench(sizes["parser_n"])
+
+    log("CyberGlove III parser (issue 13)")
+    results["cyberglove3_parser"] = bench_cyberglove3_parser.headline(sizes["parser_n"])
 
     log("memory: chunked transform")
     results["memory"] = bench_core.bench_chunked_memory(sizes["memory_n"])
@@ -223,6 +227,30 @@ def wedge_gates(wedge) -> list[dict]:
     ]
 
 
+def cyberglove3_gates(parser) -> list[dict]:
+    """The issue-13 row: the CyberGlove III batch parser against the rate of a 100 Hz stream."""
+    if not parser:
+        return []
+    return [{"#": "13", "figure": f"CyberGlove III batch parser, {parser['n']:,} clean 61-byte frames, vs a 100 Hz "
+                                  f"stream", "measured": f"{parser['vs_100hz_stream']:,.0f}× the stream",
+             "absolute": f"[{parser['frames_per_s'] / 1e6:.2f} M frames/s]", "target": "≥ 2000×", "kind": "hard",
+             "status": status(parser["vs_100hz_stream"] >= parser["target"])}]
+
+
+def cyberglove3_section(parser) -> list[str]:
+    if not parser:
+        return []
+    return [
+        "## The CyberGlove III parser (issue 13)",
+        "",
+        "`benchmarks/bench_cyberglove3_parser.py`: each case is timed interleaved with the CyberGlove II batch",
+        "parser on as many frames, so `vs_cyberglove2_batch` is a ratio of rates in the same run.",
+        "",
+        markdown_table(parser["cases"], ["case", "frames", "frames_per_s", "x_100hz_stream", "vs_cyberglove2_batch"]),
+        "",
+    ]
+
+
 def wedge_section(wedge) -> list[str]:
     if not wedge:
         return []
@@ -296,6 +324,7 @@ def report(results: dict, command: str, plot_name: str) -> str:
             f"[{parser['frames_per_s'] / 1e6:.1f} M frames/s]", "target": "≥ 2000×", "kind": "hard",
          "status": status(parser["vs_wire"] >= 2000)},
         *wedge_gates(results.get("wedge")),
+        *cyberglove3_gates(results.get("cyberglove3_parser")),
         *recordings_gates(results.get("recordings")),
         {"#": "memory", "figure": f"transform_in_chunks of {memory['n']:,} frames: tracemalloc peak above the input",
          "measured": f"{memory['chunked_peak_vs_output']:.2f}× the output", "absolute":
@@ -372,6 +401,7 @@ def report(results: dict, command: str, plot_name: str) -> str:
         markdown_table(fit, ["what", "seconds", "session_s", "fraction_of_session", "best"]),
         "",
         *wedge_section(results.get("wedge")),
+        *cyberglove3_section(results.get("cyberglove3_parser")),
         "## 5. Parser throughput",
         "",
         f"The headline: the simulated session's counts streamed as 24-byte `S` records ({parser['bytes']:,} bytes),",
@@ -598,7 +628,7 @@ def main(argv=None):
     parser.add_argument("--output", type=Path, default=HERE.parent / "BENCHMARKS.md")
     parser.add_argument("--from-results", type=Path, metavar="JSON",
                         help="rewrite the report and the plot from a saved results.json, measuring nothing")
-    parser.add_argument("--only", choices=["recordings", "wedge"],
+    parser.add_argument("--only", choices=["recordings", "wedge", "cyberglove3"],
                         help="measure this part alone and merge it into benchmarks/results.json")
     args = parser.parse_args(argv)
     sizes = QUICK if args.quick else FULL
@@ -615,9 +645,12 @@ def main(argv=None):
         if args.only == "recordings":
             log("recordings: read and write, CSV and Parquet")
             results["recordings"] = recordings(sizes)
-        else:
+        elif args.only == "wedge":
             log("the two-surface gain (issue 11)")
             results["wedge"] = bench_core.bench_wedge(sizes["transform_n"])
+        else:
+            log("CyberGlove III parser (issue 13)")
+            results["cyberglove3_parser"] = bench_cyberglove3_parser.headline(sizes["parser_n"])
     else:
         results = json.loads(args.from_results.read_text()) if args.from_results else run(sizes, log)
     scaling = pd.DataFrame(results["scaling"])

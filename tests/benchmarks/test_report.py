@@ -36,7 +36,7 @@ def test_every_target_of_the_issue_has_a_row(results):
     rows = target_rows(run_all.report(results, "benchmarks/run", "scaling.png"))
     targets = sorted(cells[4] for cells in rows.values())
     assert targets == sorted(["≥ 100×", "≥ 3×", "≥ 50%", "≤ 8×", "≥ 0.5", "≥ 25×", "≤ 1%", "≤ 10%", "≥ 2000×",
-                              "≤ 2×", "≤ 2×", "state whether linear in N", "≥ 0.5", "≤ 1%"])
+                              "≤ 2×", "≤ 2×", "state whether linear in N", "≥ 0.5", "≤ 1%", "≥ 2000×"])
 
 
 @pytest.mark.parametrize("key, value, target", [
@@ -46,6 +46,7 @@ def test_every_target_of_the_issue_has_a_row(results):
     (("memory", "chunked_peak_vs_output"), 2.01, "≤ 2×"),
     (("wedge", "two_surface_speed_vs_linear"), 0.49, "≥ 0.5"),
     (("wedge", "fit_fraction_of_session"), 0.011, "≤ 1%"),
+    (("cyberglove3_parser", "vs_100hz_stream"), 1999.0, "≥ 2000×"),
 ])
 def test_a_missed_target_says_so(results, key, value, target):
     changed = copy.deepcopy(results)
