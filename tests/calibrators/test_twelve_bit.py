@@ -14,6 +14,7 @@ import warnings
 import numpy as np
 import pandas as pd
 import pytest
+from sklearn.base import clone
 
 from glove_estimators import (
     IsosurfaceAbductionCalibrator, LinearAbductionCalibrator, LinearFlexCalibrator, RegressionCalibrator,
@@ -262,15 +263,16 @@ def test_a_spread_within_an_eight_bit_count_of_zero_abduction_sets_no_gain_at_tw
     X, y, learned = twelve_bit
     X, y = X[learned].copy(), y[learned]
     sensor = "middle_index_abduction"
-    fitted = IsosurfaceAbductionCalibrator(lut_resolution=16, sensors=[sensor]).fit(X, y)
+    # The gain of Eq. 2, from the spread posture, is what this test is about.
+    calibrator = IsosurfaceAbductionCalibrator(lut_resolution=16, sensors=[sensor], gain="spread")
+    fitted = calibrator.fit(X, y)
     spread = (y["motion"] == "spread").to_numpy()
     left, right = (X[name].to_numpy()[spread] for name in get_layout("cyberglove3_22")[sensor].neighbours)
-    surface = fitted.surfaces_[sensor]
-    s0 = float(lut_lookup(surface["lut"], surface["domain"], np.median(left), np.median(right)))
+    s0 = float(lut_lookup(fitted.luts_[0], fitted.domains_[0], np.median(left), np.median(right)))
     # A noiseless spread 10 counts from zero abduction: 0.6 of an 8-bit count, within the 8-bit noise floor.
     X.loc[spread, sensor] = np.round(s0) - 10.0
     with pytest.raises(CalibrationError, match=rf"{sensor}' reads the same in 'spread' as at zero abduction"):
-        IsosurfaceAbductionCalibrator(lut_resolution=16, sensors=[sensor]).fit(X, y)
+        clone(calibrator).fit(X, y)
     # 10 8-bit counts from it is a spread.
     X.loc[spread, sensor] = np.round(s0) - 160.0
-    assert IsosurfaceAbductionCalibrator(lut_resolution=16, sensors=[sensor]).fit(X, y).gains_[0] > 0
+    assert clone(calibrator).fit(X, y).gains_[0] > 0
