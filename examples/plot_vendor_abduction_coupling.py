@@ -20,12 +20,15 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+import glove_estimators
 from glove_estimators.plotting import save_figure
 from glove_estimators.recordings import read_vendor_log
 
 FIGURES = Path(os.environ.get("GLOVE_FIGURES_DIR", "figures"))
-# The workplace's shared folder sits beside the checkout.
-SHARED = Path(os.environ.get("GLOVE_SHARED_DIR", Path(__file__).resolve().parents[2] / "shared"))
+# The workplace's shared folder sits beside the checkout; the gallery runs examples without __file__,
+# so the checkout is found from the package it holds.
+CHECKOUT = Path(glove_estimators.__file__).resolve().parents[1]
+SHARED = Path(os.environ.get("GLOVE_SHARED_DIR", CHECKOUT.parent / "shared"))
 DATA = SHARED / "data" / "cyberglove-dcu"
 #: Each vendor abduction angle and the fingers whose MPJ flexion stretches its sensor.
 ABDUCTIONS = {"index_abduction": ("index", "middle"), "middle_abduction": ("middle", "ring"),

@@ -4,7 +4,6 @@ These run in CI with the rest of the suite (about a minute in all); deselect
 them with ``-m "not examples"``.
 """
 
-import runpy
 from pathlib import Path
 
 import pytest
@@ -32,7 +31,8 @@ def test_example_writes_its_figures(script, tmp_path, monkeypatch):
     figures = tmp_path / "figures"
     monkeypatch.setenv("GLOVE_FIGURES_DIR", str(figures))
     monkeypatch.chdir(tmp_path)  # anything written relative to the working folder stays in tmp_path
-    runpy.run_path(str(script), run_name="__main__")
+    # As the gallery runs it: no __file__, so an example cannot lean on where its source lies.
+    exec(compile(script.read_text(encoding="utf-8"), str(script), "exec"), {"__name__": "__main__"})
     written = {p.name for p in figures.glob("*.png")}
     assert written >= EXPECTED_FIGURES.get(script.name, set()) and written, f"{script.name} wrote {sorted(written)}"
     for name in written:
