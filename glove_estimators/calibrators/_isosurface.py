@@ -134,13 +134,17 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
         without its three wedge trajectories, naming the steps to record, and
         wedges at more than one angle (one wedge surface is fitted: train on
         one angle and test on the others).
-    extrapolation_margin : float, default=0.1
+    extrapolation_margin : float, default=0.2
         Fraction of the trajectories' bounding box by which the cubics (and
         so the parabolas and the LUT domain) run past it on every side, so
-        that S0 and S_w follow their own shape a little beyond the training
-        flexion instead of being clamped flat at its edge; ``out_of_domain``
-        and :meth:`count_out_of_domain` then concern the widened domain. 0
-        with ``gain="spread"`` is the paper's fit, exactly.
+        that S0 and S_w follow their own shape beyond the training flexion
+        instead of being clamped flat at its edge; S_w's cubics run out to
+        the domain it shares with S0. ``out_of_domain`` and
+        :meth:`count_out_of_domain` then concern the widened domain. 0
+        with ``gain="spread"`` is the paper's fit, exactly. Cross-validated
+        on held-out repetitions of the zero trajectories, every margin from
+        0.1 to 0.3 errs alike inside the training range; 0.2 reaches a
+        clench a fifth of the training range further (see the method page).
 
     Attributes
     ----------
@@ -240,7 +244,7 @@ class IsosurfaceAbductionCalibrator(BaseCalibrator):
 
     def __init__(self, lut_resolution=64, n_arc_samples=16, n_rotations=161, n_parabola_samples=9,
                  sensors=None, layout="auto", out_of_domain="clamp", out_of_range="raise", gain="auto",
-                 extrapolation_margin=0.1):
+                 extrapolation_margin=0.2):
         self.lut_resolution = lut_resolution
         self.n_arc_samples = n_arc_samples
         self.n_rotations = n_rotations

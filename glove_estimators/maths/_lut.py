@@ -470,6 +470,22 @@ def widen_domain(domain, margin: float) -> np.ndarray:
     return np.column_stack([lo - margin * span, hi + margin * span]).ravel()
 
 
+def _box_reaching(box_lo, box_hi, data, domain):
+    """The cubics' box grown to a given LUT domain, its ``s_abd`` extent by the same fraction of the data's.
+
+    A surface tabulated on a domain wider than its own data (S_w on the domain it shares with S0) then
+    follows its cubics out to the domain's edge instead of being filled flat beyond its data.
+    """
+    domain = np.asarray(domain, dtype=np.float64)
+    lo, hi = data.min(axis=0), data.max(axis=0)
+    span = np.where(hi > lo, hi - lo, 1.0)
+    flex_lo, flex_hi = np.minimum(box_lo[:2], domain[0::2]), np.maximum(box_hi[:2], domain[1::2])
+    # The largest fraction of its data's extent by which a flex side of the box now runs past the data.
+    reach = float(np.max(np.concatenate([(lo[:2] - flex_lo) / span[:2], (flex_hi - hi[:2]) / span[:2]])))
+    abd_lo, abd_hi = min(box_lo[2], lo[2] - reach * span[2]), max(box_hi[2], hi[2] + reach * span[2])
+    return np.append(flex_lo, abd_lo), np.append(flex_hi, abd_hi)
+
+
 def fit_zero_abduction_surface(left, common, right, n_arc_samples, n_rotations, n_parabola_samples,
                                lut_resolution, domain=None, rotation_range=(-80.0, 80.0), margin=0.0):
     """Fit the zero-abduction isosurface S0 of one abduction sensor: steps 1-4 of section 5.2.
@@ -490,7 +506,10 @@ def fit_zero_abduction_surface(left, common, right, n_arc_samples, n_rotations, 
     domain : array-like of shape (4,), optional
         LUT rectangle ``(lo_left, hi_left, lo_right, hi_right)``; by default
         the bounding rectangle of the flex readings of the three trajectories,
-        widened by ``margin`` (:func:`widen_domain`).
+        widened by ``margin`` (:func:`widen_domain`). A given domain wider
+        than that also stretches the cubics of step 2 out to its edge (their
+        ``s_abd`` bound by the same fraction of the data's extent), so that
+        the surface follows its own shape there instead of the flat fill.
     rotation_range : (float, float), default=(-80.0, 80.0)
         Rotation search interval of step 3, in degrees.
     margin : float, default=0.0
@@ -549,6 +568,8 @@ def fit_zero_abduction_surface(left, common, right, n_arc_samples, n_rotations, 
     box_lo, box_hi = data.min(axis=0), data.max(axis=0)
     if margin:
         box_lo, box_hi = box_lo - margin * (box_hi - box_lo), box_hi + margin * (box_hi - box_lo)
+    if domain is not None:
+        box_lo, box_hi = _box_reaching(box_lo, box_hi, data, domain)
     curves = sample_zero_abduction_curves(cubics, planes, box_lo, box_hi, n_arc_samples)
     spine = fit_parabola_spine(*curves.points, n_rotations=n_rotations, n_samples=n_parabola_samples,
                                rotation_range=rotation_range)

@@ -22,6 +22,8 @@ SEEDS = range(5)
 PHYSICS = "v3"
 ANGLES = (0.0, 12.5, 25.0, 30.0)
 BASELINES = ("linear", "regression", "regression_motion")
+#: The calibrator's default extrapolation margin, chosen by cross-validation on the standard trajectories only.
+DEFAULT_MARGIN = IsosurfaceAbductionCalibrator().extrapolation_margin
 
 
 def pipelines(**isosurface):
@@ -102,7 +104,7 @@ def single_repetition():
         X, y = simulate_session(seed=seed, n_repetitions=3, physics=PHYSICS)
         train = (y["repetition"] == 0).to_numpy() & ~y["motion"].isin(WEDGE_MOTIONS + TEST_MOTIONS).to_numpy()
         test = (y["repetition"] > 0).to_numpy()
-        for margin in (0.0, 0.1):
+        for margin in (0.0, 0.1, DEFAULT_MARGIN):
             pipeline = make_calibration_pipeline(IsosurfaceAbductionCalibrator(extrapolation_margin=margin),
                                                  LinearFlexCalibrator()).fit(X[train], y[train])
             table = abduction_errors(calibrated_frame(pipeline, X[test]), y[test], ZERO_MOTIONS + TEST_MOTIONS)
@@ -117,7 +119,6 @@ def test_the_margin_cuts_the_single_repetition_worst_case(single_repetition):
     assert margin < 0.75 * paper, (margin, paper)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 11's target is not met: the worst single-repetition zero-trajectory "
-                                       "RMSE with the past-range motion is about 2 degrees (ring_pinky), not 1.5")
 def test_single_repetition_worst_zero_trajectory_is_within_one_and_a_half_degrees(single_repetition):
-    assert max(v for (_, _, m), v in single_repetition.items() if m == 0.1) <= 1.5
+    worst = max(v for (_, _, m), v in single_repetition.items() if m == DEFAULT_MARGIN)
+    assert worst <= 1.5, worst

@@ -310,3 +310,20 @@ def test_end_to_end_result_holds_only_plain_values(synthetic_fit):
     np.testing.assert_array_equal(surface["domain"], [
         min(p[:, 0].min() for p in synthetic_fit[0]), max(p[:, 0].max() for p in synthetic_fit[0]),
         min(p[:, 1].min() for p in synthetic_fit[0]), max(p[:, 1].max() for p in synthetic_fit[0])])
+
+
+def test_a_wider_given_domain_stretches_the_cubics_to_its_edge():
+    # S_w on the domain it shares with S0: past its own data it follows its cubics, not a flat fill.
+    trajectories = synthetic_trajectories(np.random.default_rng(11), noise=0.0)
+    fit = dict(n_arc_samples=16, n_rotations=401, n_parabola_samples=9, lut_resolution=64)
+    own = fit_zero_abduction_surface(*trajectories, **fit)
+    lo_left, hi_left, lo_right, hi_right = own["domain"]
+    wider = [lo_left, hi_left + 30.0, lo_right - 30.0, hi_right]
+    surface = fit_zero_abduction_surface(*trajectories, domain=wider, **fit)
+    assert surface["curve_ends"][1] > own["curve_ends"][1]
+    # Along the spine, 10-20 counts past the data (the fist's direction), the stretched surface tracks S0.
+    t = np.array([0.08, 0.15])
+    left, right = hi_left - 10.0 + 120.0 * t, lo_right + 5.0 - 125.0 * t
+    stretched = np.abs(lut_lookup(surface["lut"], surface["domain"], left, right) - synthetic_surface(left, right))
+    flat = np.abs(lut_lookup(own["lut"], own["domain"], left, right) - synthetic_surface(left, right))
+    assert np.all(stretched < flat), (stretched, flat)
