@@ -265,8 +265,7 @@ def test_a_spread_within_an_eight_bit_count_of_zero_abduction_sets_no_gain_at_tw
     fitted = IsosurfaceAbductionCalibrator(lut_resolution=16, sensors=[sensor]).fit(X, y)
     spread = (y["motion"] == "spread").to_numpy()
     left, right = (X[name].to_numpy()[spread] for name in get_layout("cyberglove3_22")[sensor].neighbours)
-    surface = fitted.surfaces_[sensor]
-    s0 = float(lut_lookup(surface["lut"], surface["domain"], np.median(left), np.median(right)))
+    s0 = float(lut_lookup(fitted.luts_[0], fitted.domains_[0], np.median(left), np.median(right)))
     # A noiseless spread 10 counts from zero abduction: 0.6 of an 8-bit count, within the 8-bit noise floor.
     X.loc[spread, sensor] = np.round(s0) - 10.0
     with pytest.raises(CalibrationError, match=rf"{sensor}' reads the same in 'spread' as at zero abduction"):
