@@ -14,7 +14,7 @@ from typing import Literal
 import numpy as np
 
 SensorKind = Literal["flex", "abduction", "thumb", "palm", "wrist"]
-Owner = Literal["flex", "abduction", "all"]
+Owner = Literal["flex", "abduction", "thumb", "all"]
 Handedness = Literal["right", "left"]
 
 FINGERS = ("index", "middle", "ring", "pinky")
@@ -159,7 +159,9 @@ class GloveLayout:
         """Names of the sensors a calibrator family owns (see :doc:`/recordings`).
 
         ``"abduction"`` is the finger abduction sensors (those with
-        neighbours), ``"flex"`` every other sensor, ``"all"`` everything.
+        neighbours), ``"flex"`` every other sensor, ``"thumb"`` the thumb's
+        sensors (a subset of ``"flex"``, which a thumb calibration converts
+        again after the flex calibration), ``"all"`` everything.
         """
         if owner == "all":
             return self.names
@@ -167,7 +169,9 @@ class GloveLayout:
             return tuple(s.name for s in self.sensors if s.neighbours is not None)
         if owner == "flex":
             return tuple(s.name for s in self.sensors if s.neighbours is None)
-        raise ValueError(f"owner must be 'flex', 'abduction' or 'all', got {owner!r}")
+        if owner == "thumb":
+            return tuple(s.name for s in self.sensors if s.kind == "thumb")
+        raise ValueError(f"owner must be 'flex', 'abduction', 'thumb' or 'all', got {owner!r}")
 
     def with_handedness(self, handedness: Handedness) -> GloveLayout:
         """The same layout for the other hand."""

@@ -7,7 +7,7 @@ from here, so that there is one definition of each.
 """
 
 from ._labels import (
-    FINGER_MOTIONS, LABEL_COLUMNS, MOTIONS, PAIR_MOTIONS, TEST_MOTIONS, TRUE_PREFIX, WEDGE_MOTIONS, ZERO_MOTIONS,
+    CONTACT_MOTIONS, FINGER_MOTIONS, LABEL_COLUMNS, MOTIONS, PAIR_MOTIONS, TEST_MOTIONS, TRUE_PREFIX, WEDGE_MOTIONS, ZERO_MOTIONS,
     MOTION_KEY, LabelError, check_labels, has_labels, motion_angles, motion_groups, motion_keys, nominal_angles,
     select,
 )
@@ -18,7 +18,7 @@ from ._steps import (
 )
 
 __all__ = [
-    "FINGER_MOTIONS", "LABEL_COLUMNS", "MOTIONS", "PAIR_MOTIONS", "TEST_MOTIONS", "TRUE_PREFIX", "WEDGE_MOTIONS",
+    "CONTACT_MOTIONS", "FINGER_MOTIONS", "LABEL_COLUMNS", "MOTIONS", "PAIR_MOTIONS", "TEST_MOTIONS", "TRUE_PREFIX", "WEDGE_MOTIONS",
     "ZERO_MOTIONS", "MOTION_KEY", "LabelError", "check_labels", "has_labels", "motion_angles", "motion_groups",
     "motion_keys", "nominal_angles", "select",
     "JOINTS", "PROTOCOL", "SPREAD", "TEST_STEPS", "WEDGE", "MotionStep", "ProtocolStep", "ProtocolTiming",

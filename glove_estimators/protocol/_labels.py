@@ -18,7 +18,7 @@ MOTIONS = (
     "thumb_out", "thumb_across", "wrist_down", "wrist_sideways",
     "zero_left", "zero_both", "zero_right",
     "wedge_left", "wedge_both", "wedge_right",
-    "abduct_sweep", "hold_still", "contact", "free",
+    "abduct_sweep", "hold_still", "contact", "pinch", "free",
     "zero_deep",
 )
 ZERO_MOTIONS = ("zero_left", "zero_both", "zero_right")
@@ -27,7 +27,10 @@ WEDGE_MOTIONS = ("wedge_left", "wedge_both", "wedge_right")
 TEST_MOTIONS = ("zero_deep",)
 #: Motions that need a ``pair`` label.
 PAIR_MOTIONS = ZERO_MOTIONS + WEDGE_MOTIONS + TEST_MOTIONS
-FINGER_MOTIONS = ("hold_still", "contact")
+FINGER_MOTIONS = ("hold_still", "contact", "pinch")
+#: Motions in which the thumb tip touches the tip of the labelled ``finger``: the frames a thumb calibration
+#: closes and a contact gap is scored on.
+CONTACT_MOTIONS = ("contact", "pinch")
 LABEL_COLUMNS = ("motion", "pair", "finger", "repetition")
 #: What identifies one recorded motion: its label columns and the nominal angle of a pair motion.
 MOTION_KEY = LABEL_COLUMNS + ("angle",)

@@ -42,13 +42,14 @@ class ProtocolTiming:
     sweep: float = 4.0
     hold_still: float = 4.0
     contact: float = 1.5
+    pinch: float = 4.0
     free: float = 6.0
 
     @classmethod
     def from_seconds(cls, hold_s: float = 1.5, motion_s: float = 4.0) -> ProtocolTiming:
         """Held postures last ``hold_s``; moving steps ``motion_s``, free movement one and a half times that."""
         return cls(hold=hold_s, trajectory=motion_s, sweep=motion_s, hold_still=motion_s, contact=hold_s,
-                   free=1.5 * motion_s)
+                   pinch=motion_s, free=1.5 * motion_s)
 
 
 def n_frames(seconds: float, sample_rate_hz: float) -> int:
@@ -66,7 +67,7 @@ class ProtocolStep:
         The label-contract motion it records.
     pair, finger : str
         The finger pair (``zero_*`` and ``wedge_*``) or finger
-        (``hold_still``, ``contact``) it is for; empty otherwise.
+        (``hold_still``, ``contact``, ``pinch``) it is for; empty otherwise.
     duration : str
         The :class:`ProtocolTiming` field that says how long it lasts.
     say : str
@@ -155,6 +156,7 @@ _TWO_POINT_FLEX = "LinearFlexCalibrator"
 _TWO_POINT_ABDUCTION = "LinearAbductionCalibrator"
 _REGRESSION = "RegressionCalibrator"
 _ISOSURFACE = "IsosurfaceAbductionCalibrator"
+_THUMB_CONTACT = "ThumbContactCalibrator"
 
 
 def _reach(motion, joint, say):
@@ -240,9 +242,19 @@ def _finger_steps():
     contact = [ProtocolStep(
         "contact", finger=f, duration="contact",
         say=f"Touch the tip of your thumb to the tip of your {f} finger and hold it",
-        purpose="The visual-fidelity test of Fig. 10: a calibration should close the contact.",
-        moves=_THUMB + ("palm_arch",) + _flex(f)) for f in FINGERS]
-    return hold_still, contact
+        purpose="The visual-fidelity test of Fig. 10: a calibration should close the contact; the thumb "
+                "calibration closes it.",
+        moves=_THUMB + ("palm_arch",) + _flex(f), used_by=(_THUMB_CONTACT,))
+        for f in FINGERS]
+    pinch = [ProtocolStep(
+        "pinch", finger=f, duration="pinch",
+        say=f"Touch the tip of your thumb to the tip of your {f} finger and, keeping them together, slowly curl "
+            f"them in towards your palm and stretch them out again, twice, letting the tips roll against each "
+            f"other; leave your other fingers relaxed",
+        purpose="A contact held while the thumb and finger sweep through their range: many different thumb "
+                "poses whose tip must meet the fingertip.",
+        moves=_THUMB + ("palm_arch",) + _flex(f), used_by=(_THUMB_CONTACT,)) for f in FINGERS]
+    return hold_still, contact, pinch
 
 
 def _protocol():
@@ -255,8 +267,8 @@ def _protocol():
         purpose="The paper's Table 1: does abduction move the flex sensors?",
         nominal={f"{f}_mpj": 0.0 for f in FINGERS}, moves=_ABDUCTIONS, still=tuple(f"{f}_mpj" for f in FINGERS),
         used_by=(_REGRESSION,)))
-    hold_still, contact = _finger_steps()
-    steps += hold_still + contact
+    hold_still, contact, pinch = _finger_steps()
+    steps += hold_still + contact + pinch
     steps.append(ProtocolStep(
         "free", duration="free", say="Keep your forearm on the table and move your fingers and thumb freely",
         purpose="Unlabelled movement, e.g. for the observed extremes of an unlabelled fit.",
@@ -394,7 +406,7 @@ class MotionStep:
     pair : str, default=""
         The finger pair, required for the ``zero_*`` and ``wedge_*`` motions.
     finger : str, default=""
-        The finger, required for ``hold_still`` and ``contact``.
+        The finger, required for ``hold_still``, ``contact`` and ``pinch``.
     repetition : int, default=0
     angles : mapping of str to float, optional
         Nominal joint angles in degrees by sensor name (e.g. the pair's
@@ -422,8 +434,8 @@ class MotionStep:
             raise ValueError(f"unknown motion {self.motion!r}; expected one of {', '.join(MOTIONS)}")
         if self.motion in PAIR_MOTIONS and self.pair not in PAIRS:
             raise ValueError(f"motion {self.motion!r} needs pair= one of {', '.join(PAIRS)}, got {self.pair!r}")
-        if self.motion in FINGER_MOTIONS and not self.finger:
-            raise ValueError(f"motion {self.motion!r} needs finger= (index, middle, ring or pinky)")
+        if self.motion in FINGER_MOTIONS and self.finger not in FINGERS:
+            raise ValueError(f"motion {self.motion!r} needs finger= (index, middle, ring or pinky), got {self.finger!r}")
         if int(self.n_frames) != self.n_frames or self.n_frames < 1:
             raise ValueError(f"n_frames must be a positive whole number, got {self.n_frames!r}")
 

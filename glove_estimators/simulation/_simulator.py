@@ -108,6 +108,9 @@ class GlovePhysics:
         MPJ amplitude of the held-out ``zero_deep`` test trajectory relative
         to the user's fist (the zero trajectories reach 0.92-1.0 of it); 0
         records no such motion.
+    pinch_steps : bool
+        Whether the user records the protocol's ``pinch`` steps; the
+        versions up to ``"v3"`` predate them, so their sessions stay as they were.
     """
 
     noise_counts: float = 0.6
@@ -132,6 +135,7 @@ class GlovePhysics:
     rest_thumb_deg: float = 4.0
     sweep_flex_drift_deg: float = 1.0
     past_range_flex: float = 0.0
+    pinch_steps: bool = False
 
 
 #: Named physics versions (see the module's notes). A change to what the
@@ -313,6 +317,8 @@ class GloveSimulator:
         angles = _wedge_angles(wedge_angles, wedge_deg)
         builder = _Recorder(self, timing, angles, tuple(still))
         steps = PROTOCOL + (TEST_STEPS if self.physics.past_range_flex > 0 else ())
+        if not self.physics.pinch_steps:
+            steps = tuple(step for step in steps if step.motion != "pinch")
         for rep in range(n_repetitions):
             rng = np.random.default_rng([self.seed, 1, rep])
             for step in steps:

@@ -121,8 +121,11 @@ def test_ownership_partitions_the_sensors(layout):
     # Flex calibrators own the thumb (thumb_abduction included), the palm arch and the wrist.
     assert "thumb_abduction" in flex
     assert [n for n in layout.names if n in flex] == list(flex)  # layout order kept
+    # The thumb calibration converts the thumb's columns again, after the flex calibration.
+    thumb = layout.owned_by("thumb")
+    assert thumb == tuple(n for n in layout.names if n.startswith("thumb_")) and set(thumb) <= set(flex)
     with pytest.raises(ValueError, match="owner"):
-        layout.owned_by("thumb")
+        layout.owned_by("palm")
 
 
 @ALL_LAYOUTS

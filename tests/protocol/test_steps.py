@@ -14,7 +14,7 @@ from glove_estimators.protocol import (
 from glove_estimators.evaluation import CALIBRATION_MOTIONS
 
 CALIBRATORS = ("LinearFlexCalibrator", "LinearAbductionCalibrator", "RegressionCalibrator",
-               "IsosurfaceAbductionCalibrator")
+               "IsosurfaceAbductionCalibrator", "ThumbContactCalibrator")
 
 
 @pytest.mark.parametrize("step", PROTOCOL, ids=lambda step: step.name)
