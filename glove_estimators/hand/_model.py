@@ -8,7 +8,7 @@ hand, and +z out of the back of the hand; a left hand is the mirror image in y.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 import numpy as np
@@ -166,6 +166,28 @@ class HandModel:
         except KeyError:
             raise KeyError(f"no static constraint for {name!r}; known: {', '.join(DEFAULT_LIMITS)}") from None
         return lim.low, lim.high
+
+    def scaled(self, factor: float) -> HandModel:
+        """The same hand ``factor`` times as large: every link length and finger-base position scaled.
+
+        The angles, limits and handedness stay; a per-user hand size is one
+        such factor (see :class:`~glove_estimators.ThumbContactCalibrator`).
+
+        Examples
+        --------
+        >>> from glove_estimators import HandModel
+        >>> HandModel().scaled(1.1).link_lengths["index"]
+        (51.26, 29.92, 20.24)
+        """
+        factor = float(factor)
+        if not (np.isfinite(factor) and factor > 0):
+            raise ValueError(f"a hand's scale factor must be a positive number, got {factor!r}")
+        links = {f: tuple(round(float(v) * factor, 10) for v in self._links(f)) for f in HAND_FINGERS}
+        bases = {}
+        for f in HAND_FINGERS:
+            position, yaw = self.finger_bases.get(f, DEFAULT_FINGER_BASES[f])
+            bases[f] = (tuple(round(float(v) * factor, 10) for v in position), float(yaw))
+        return replace(self, link_lengths=links, finger_bases=bases)
 
     def _links(self, finger):
         return np.asarray(self.link_lengths.get(finger, DEFAULT_LINK_LENGTHS[finger]), dtype=float)

@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from numpy.testing import assert_allclose
 
 from glove_estimators.hand import (
     CYBERGLOVE_22, DEFAULT_FINGER_BASES, DEFAULT_LIMITS, DEFAULT_LINK_LENGTHS, DIJ_PER_PIJ, HAND_FINGERS,
@@ -288,3 +289,18 @@ def test_mapping_and_dataframe_inputs_agree():
     from_mapping = HandModel().forward_kinematics(angles).joints
     from_frame = HandModel().forward_kinematics(pd.DataFrame(angles)).joints
     np.testing.assert_array_equal(from_mapping, from_frame)
+
+
+@pytest.mark.parametrize("factor", [0.8, 1.0, 1.23])
+def test_a_scaled_hand_is_the_same_hand_factor_times_as_large(factor):
+    rng = np.random.default_rng(5)
+    angles = {name: rng.uniform(low, high, 20) for name, (low, high) in
+              ((n, HandModel().limit(n)) for n in ("thumb_rotation", "thumb_mpj", "thumb_ij", "thumb_abduction",
+                                                    "index_mpj", "ring_pij", "middle_index_abduction", "palm_arch"))}
+    for handedness in ("right", "left"):
+        hand = HandModel(handedness=handedness)
+        joints = hand.forward_kinematics(angles).joints
+        assert_allclose(hand.scaled(factor).forward_kinematics(angles).joints, factor * joints, atol=1e-9)
+        assert hand.scaled(factor).handedness == handedness
+    with pytest.raises(ValueError, match="positive"):
+        HandModel().scaled(0.0)
