@@ -8,8 +8,9 @@ from ._model_selection import (
     CALIBRATION_MOTIONS, PROTOCOLS, FoldError, RepetitionSplit, compare, without_measured_spread,
 )
 from ._scoring import (
-    SCORERS, CalibrationScorer, abduction_errors, angle_masks, calibrated_frame, error_statistics, get_scorer,
-    get_scorer_names, make_scorers, pooled_rmse, reference_angles, signed_abduction_error,
+    GAP_COLUMNS, SCORERS, CalibrationScorer, abduction_errors, angle_masks, calibrated_frame, contact_gaps,
+    error_statistics, fitted_hand, gap_statistics, get_scorer, get_scorer_names, make_scorers, pooled_mean_gap,
+    pooled_rmse, recording_handedness, reference_angles, signed_abduction_error,
 )
 
 __all__ = [
@@ -18,4 +19,5 @@ __all__ = [
     "CALIBRATION_MOTIONS", "PROTOCOLS", "FoldError", "RepetitionSplit", "compare", "without_measured_spread",
     "SCORERS", "CalibrationScorer", "abduction_errors", "angle_masks", "calibrated_frame", "error_statistics", "get_scorer",
     "get_scorer_names", "make_scorers", "pooled_rmse", "reference_angles", "signed_abduction_error",
+    "GAP_COLUMNS", "contact_gaps", "fitted_hand", "gap_statistics", "pooled_mean_gap", "recording_handedness",
 ]

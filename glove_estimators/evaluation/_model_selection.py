@@ -11,7 +11,10 @@ from sklearn.model_selection import BaseCrossValidator
 from ..hand._layouts import PAIR_SENSORS, PAIRS
 from ..protocol._labels import PAIR_MOTIONS, TEST_MOTIONS, WEDGE_MOTIONS, check_labels, motion_angles, select
 from ..protocol._steps import needed_motions
-from ._scoring import angle_masks, calibrated_frame, error_statistics, signed_abduction_error
+from ._scoring import (
+    GAP_COLUMNS, angle_masks, calibrated_frame, contact_gaps, error_statistics, fitted_hand, recording_handedness,
+    signed_abduction_error,
+)
 
 #: What the library's calibrators need in every training fold: the protocol's steps some calibrator
 #: cannot fit without (the thumb and wrist steps are optional).
@@ -141,8 +144,9 @@ def without_measured_spread(y: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
-def _fit_and_score(name, pipeline, X, y, train, test, fold, protocol="paper"):
-    """Fit one pipeline on one fold; return its signed abduction errors per (pair, motion, angle) of the test fold."""
+def _fit_and_score(name, pipeline, X, y, train, test, fold, protocol="paper", gaps=False):
+    """Fit one pipeline on one fold: its signed abduction errors per (pair, motion, angle) of the test fold and,
+    with ``gaps``, its contact gaps there (else None)."""
     y_train = y.iloc[train] if protocol == "paper" else without_measured_spread(y.iloc[train])
     fitted = clone(pipeline).fit(X.iloc[train], y_train)
     y_test = y.iloc[test]
@@ -152,12 +156,15 @@ def _fit_and_score(name, pipeline, X, y, train, test, fold, protocol="paper"):
         for motion in PAIR_MOTIONS:
             for angle, mask in angle_masks(y_test, select(y_test, motion, pair=pair)):
                 errors[(pair, motion, angle)] = signed_abduction_error(angles, y_test, pair, mask)
-    return name, fold, errors
+    if not gaps:
+        return name, fold, errors, None
+    hand = fitted_hand(fitted, recording_handedness(y_test, X))
+    return name, fold, errors, contact_gaps(angles, y_test, hand).assign(method=name, fold=fold)
 
 
 def compare(pipelines: dict, X: pd.DataFrame, y: pd.DataFrame, cv=None, n_jobs=None, protocol="paper",
-            learned_wedge_deg=25.0) -> pd.DataFrame:
-    """Cross-validate several calibrations on one recording and tabulate their abduction errors.
+            learned_wedge_deg=25.0, return_contact_gaps=False):
+    """Cross-validate several calibrations on one recording and tabulate their abduction errors and contact gaps.
 
     Every pipeline is fitted on each training fold and scored on the held-out
     repetitions, the wedge trajectories being unlearned. The errors of all
@@ -184,13 +191,23 @@ def compare(pipelines: dict, X: pd.DataFrame, y: pd.DataFrame, cv=None, n_jobs=N
         training data.
     learned_wedge_deg : float, default=25.0
         Our protocol's learned wedge angle (the default ``cv`` under ``"ours"``).
+    return_contact_gaps : bool, default=False
+        Also return the virtual contact gaps of the held-out ``contact`` and
+        ``pinch`` frames (:func:`contact_gaps`), each pipeline in its own
+        fitted hand (:func:`fitted_hand`); they need no ground truth.
 
     Returns
     -------
-    pandas.DataFrame
+    errors : pandas.DataFrame
         Columns ``method``, ``pair``, ``motion``, ``angle``, ``rmse``,
         ``max_error``, ``std``, ``n`` (degrees), one row per method, pair,
-        motion and angle.
+        motion and angle, pooled over the folds.
+    gaps : pandas.DataFrame
+        Only with ``return_contact_gaps``: columns ``method``, ``fold``,
+        ``finger``, ``motion``, ``mean_gap_mm``, ``median_gap_mm``,
+        ``max_gap_mm``, ``n``, one row per method, test fold, finger and
+        contact motion (NaN gaps and ``n = 0`` where the fold has no such
+        frame). Pool rows with :func:`pooled_mean_gap`.
 
     Examples
     --------
@@ -202,6 +219,17 @@ def compare(pipelines: dict, X: pd.DataFrame, y: pd.DataFrame, cv=None, n_jobs=N
     ['isosurface', 'linear', 'regression']
     >>> table.groupby("method")["rmse"].mean().idxmin()
     'isosurface'
+
+    The contact gaps of the same fits, per fold, finger and motion:
+
+    >>> from glove_estimators.evaluation import pooled_mean_gap
+    >>> table, gaps = compare(comparison_pipelines(lut_resolution=32), X, y, cv=RepetitionSplit(2),
+    ...                       return_contact_gaps=True)
+    >>> gaps.columns.tolist()
+    ['method', 'fold', 'finger', 'motion', 'mean_gap_mm', 'median_gap_mm', 'max_gap_mm', 'n']
+    >>> per_finger = gaps.groupby(["method", "finger"])[["mean_gap_mm", "n"]].apply(pooled_mean_gap)
+    >>> bool(per_finger.loc["linear"].gt(5.0).all())  # the two-point thumb leaves every contact open
+    True
     """
     y = check_labels(y, len(X))
     if protocol not in PROTOCOLS:
@@ -212,14 +240,18 @@ def compare(pipelines: dict, X: pd.DataFrame, y: pd.DataFrame, cv=None, n_jobs=N
                              learned_wedge_deg=learned_wedge_deg if protocol == "ours" else None)
     folds = list(cv.split(X, y))
     results = Parallel(n_jobs=n_jobs)(
-        delayed(_fit_and_score)(name, pipeline, X, y, train, test, k, protocol)
+        delayed(_fit_and_score)(name, pipeline, X, y, train, test, k, protocol, return_contact_gaps)
         for name, pipeline in pipelines.items() for k, (train, test) in enumerate(folds))
     pooled = {}
-    for name, _, errors in results:
+    for name, _, errors, _ in results:
         for key, error in errors.items():
             pooled.setdefault((name, *key), []).append(error)
     rows = []
     for (name, pair, motion, angle), parts in pooled.items():
         rows.append({"method": name, "pair": pair, "motion": motion, "angle": angle,
                      **error_statistics(np.concatenate(parts))})
-    return pd.DataFrame(rows, columns=["method", "pair", "motion", "angle", "rmse", "max_error", "std", "n"])
+    table = pd.DataFrame(rows, columns=["method", "pair", "motion", "angle", "rmse", "max_error", "std", "n"])
+    if not return_contact_gaps:
+        return table
+    gaps = pd.concat([result[3] for result in results], ignore_index=True)
+    return table, gaps[["method", "fold", *GAP_COLUMNS]]

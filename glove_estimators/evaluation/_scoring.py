@@ -5,10 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..hand._layouts import PAIR_SENSORS, PAIRS
-from ..hand._model import HandModel
+from .._pipeline import pipeline_steps
+from ..hand._layouts import FINGERS, PAIR_SENSORS, PAIRS
+from ..hand._model import DEFAULT_LIMITS, HandModel
 from ..protocol._labels import (
-    TRUE_PREFIX, WEDGE_MOTIONS, ZERO_MOTIONS, check_labels, motion_angles, nominal_angles, select,
+    CONTACT_MOTIONS, TRUE_PREFIX, WEDGE_MOTIONS, ZERO_MOTIONS, check_labels, motion_angles, nominal_angles, select,
 )
 
 
@@ -98,43 +99,243 @@ def error_statistics(error) -> dict:
             "std": float(np.std(error)), "n": int(len(error))}
 
 
+# -- the virtual contact gap: thumb tip to fingertip, no ground truth needed ----------------------------------
+
+#: The columns of :func:`contact_gaps`; the gaps are in mm.
+GAP_COLUMNS = ("finger", "motion", "mean_gap_mm", "median_gap_mm", "max_gap_mm", "n")
+
+
+def recording_handedness(y: pd.DataFrame, X=None) -> str:
+    """The hand a recording was made on: ``y.attrs["handedness"]``, else ``X.attrs``'s, else ``"right"``."""
+    for frame in (y, X):
+        handedness = getattr(frame, "attrs", {}).get("handedness")
+        if handedness:
+            return handedness
+    return "right"
+
+
+def fitted_hand(estimator, handedness=None) -> HandModel:
+    """The hand a fitted calibration works in: its last step's ``hand_model(handedness)``, else the default hand.
+
+    A calibrator that fits the hand (a per-user hand size, for example)
+    offers a method ``hand_model(handedness=None) -> HandModel``. In a
+    pipeline the last step offering one decides; a calibration without any
+    works in ``HandModel(handedness=handedness)``.
+
+    Parameters
+    ----------
+    estimator : estimator or Pipeline
+        Fitted.
+    handedness : {"right", "left"}, optional
+        The recording's hand (see :func:`recording_handedness`), passed on to
+        ``hand_model``; the default hand is a right one when it is None.
+
+    Returns
+    -------
+    HandModel
+
+    Examples
+    --------
+    >>> from sklearn.preprocessing import FunctionTransformer
+    >>> from glove_estimators.evaluation import fitted_hand
+    >>> fitted_hand(FunctionTransformer(), "left").handedness
+    'left'
+    """
+    for step in reversed(pipeline_steps(estimator)):
+        method = getattr(step, "hand_model", None)
+        if callable(method):
+            hand = method(handedness=handedness)
+            if not isinstance(hand, HandModel):
+                raise TypeError(f"{type(step).__name__}.hand_model() returned {type(hand).__name__}; it must "
+                                f"return the glove_estimators.HandModel the calibration fitted")
+            return hand
+    return HandModel(handedness=handedness or "right")
+
+
+def contact_gaps(angles: pd.DataFrame, y: pd.DataFrame, hand=None, motions=CONTACT_MOTIONS) -> pd.DataFrame:
+    """The virtual contact gap per finger and motion: how far the virtual thumb tip stays from the fingertip.
+
+    On every frame whose motion is a contact motion (the thumb tip held on
+    the tip of the labelled ``finger``), the distance between the two tips
+    in the virtual hand, by forward kinematics of the calibrated angles. A
+    calibration with visual fidelity closes it. No ground truth is needed,
+    so a real recording can be scored.
+
+    Parameters
+    ----------
+    angles : pandas.DataFrame
+        Calibrated angles in degrees, with the rows of ``y``.
+    y : pandas.DataFrame
+        Labels of the same samples.
+    hand : HandModel, optional
+        The hand the angles drive; by default ``HandModel`` with the
+        recording's handedness. For a fitted calibration pass
+        :func:`fitted_hand`.
+    motions : sequence of str, default=CONTACT_MOTIONS
+        Some of :data:`~glove_estimators.protocol.CONTACT_MOTIONS`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per finger (index to pinky) and motion, with the mean,
+        median and maximum gap in mm over its frames and their number
+        ``n``; a finger without frames of a motion has ``n = 0`` and NaN gaps.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from glove_estimators.evaluation import contact_gaps
+    >>> y = pd.DataFrame({"motion": ["contact"], "pair": [""], "finger": ["index"], "repetition": [0]})
+    >>> flat = pd.DataFrame({"thumb_mpj": [0.0], "index_mpj": [0.0]})
+    >>> table = contact_gaps(flat, y)
+    >>> table.loc[0, "finger"], table.loc[0, "motion"], round(float(table.loc[0, "mean_gap_mm"]), 1)
+    ('index', 'contact', 81.7)
+    >>> int(table["n"].sum()), bool(table.loc[1:, "mean_gap_mm"].isna().all())
+    (1, True)
+    """
+    motions = _contact_motions(motions)
+    fingers, frame_motions, gaps = _frame_gaps(angles, y, hand, motions)
+    rows = [{"finger": finger, "motion": motion,
+             **gap_statistics(gaps[(fingers == finger) & (frame_motions == motion)])}
+            for finger in FINGERS for motion in motions]
+    return pd.DataFrame(rows, columns=list(GAP_COLUMNS))
+
+
+def gap_statistics(gaps) -> dict:
+    """Mean, median and maximum of gaps in mm, and their count (NaN and 0 without gaps)."""
+    gaps = np.asarray(gaps, dtype=float)
+    if not len(gaps):
+        return {"mean_gap_mm": np.nan, "median_gap_mm": np.nan, "max_gap_mm": np.nan, "n": 0}
+    return {"mean_gap_mm": float(np.mean(gaps)), "median_gap_mm": float(np.median(gaps)),
+            "max_gap_mm": float(np.max(gaps)), "n": int(len(gaps))}
+
+
+def pooled_mean_gap(table: pd.DataFrame) -> float:
+    """The mean gap of all the frames behind rows of ``mean_gap_mm`` and ``n`` (NaN when they hold none).
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from glove_estimators.evaluation import pooled_mean_gap
+    >>> pooled_mean_gap(pd.DataFrame({"mean_gap_mm": [2.0, 5.0, float("nan")], "n": [3, 1, 0]}))
+    2.75
+    """
+    n = table["n"].to_numpy(dtype=float)
+    if not n.sum():
+        return np.nan
+    held = n > 0
+    return float(np.sum(table["mean_gap_mm"].to_numpy(dtype=float)[held] * n[held]) / n.sum())
+
+
+def _contact_motions(motions) -> tuple[str, ...]:
+    motions = (motions,) if isinstance(motions, str) else tuple(motions)
+    unknown = [m for m in motions if m not in CONTACT_MOTIONS]
+    if unknown or not motions:
+        raise ValueError(f"contact gaps are measured on the motions where the thumb touches a fingertip, "
+                         f"{', '.join(repr(m) for m in CONTACT_MOTIONS)}; got {motions!r}")
+    return motions
+
+
+def _frame_gaps(angles, y, hand, motions):
+    """Finger, motion and thumb-tip-to-fingertip distance (mm) of each labelled contact frame of ``motions``."""
+    if len(angles) != len(y):
+        raise ValueError(f"the angles have {len(angles)} rows but y has {len(y)}; pass the calibrated angles of "
+                         f"the labelled samples")
+    if not any(c in angles.columns for c in _THUMB_ANGLES):
+        raise ValueError(f"contact gaps need the thumb's calibrated angles ({', '.join(_THUMB_ANGLES)}); the angles "
+                         f"have none of them: calibrate a glove with thumb sensors")
+    mask = select(y, motions, finger=FINGERS)
+    hand = hand or HandModel(handedness=recording_handedness(y))
+    fingers = y["finger"].to_numpy(dtype=object)[mask].astype(str)
+    if not mask.any():
+        return fingers, fingers, np.empty(0)
+    pose = hand.forward_kinematics(angles.iloc[np.flatnonzero(mask)])
+    column = np.array([FINGERS.index(f) for f in fingers])
+    gaps = pose.thumb_tip_distances()[np.arange(len(column)), column]
+    return fingers, y["motion"].to_numpy(dtype=object)[mask].astype(str), gaps
+
+
+#: The thumb's joint angles, as the hand model names them.
+_THUMB_ANGLES = tuple(a for a in DEFAULT_LIMITS if a.startswith("thumb_"))
+
+
 class CalibrationScorer:
     """A scorer for ``cross_val_score``, ``cross_validate`` and ``GridSearchCV``: greater is better.
 
     Parameters
     ----------
-    metric : {"abduction_rmse", "joint_angle_rmse", "fingertip_error_mm", "contact_error_mm"}
+    metric : {"abduction_rmse", "joint_angle_rmse", "fingertip_error_mm", "contact_error_mm", "contact_gap_mm"}
+        ``"contact_gap_mm"`` is the virtual contact gap (:func:`contact_gaps`),
+        which needs no ground truth; the two other ``_mm`` metrics compare the
+        virtual hand with the true one.
     motions : sequence of str, optional
-        For ``"abduction_rmse"``: the trajectories scored.
+        The motions scored: for ``"abduction_rmse"`` the trajectories (by
+        default the zero trajectories), for ``"contact_gap_mm"`` some of the
+        contact motions (by default all of them).
     pair : str, optional
         For ``"abduction_rmse"``: score one finger pair only.
     hand : HandModel, optional
-        For the visual-fidelity metrics.
+        For the visual-fidelity metrics. ``"contact_gap_mm"`` otherwise takes
+        the calibration's fitted hand (:func:`fitted_hand`), the other two
+        the default hand.
+    finger : {"index", "middle", "ring", "pinky"}, optional
+        For ``"contact_gap_mm"``: score one finger only; the score is NaN
+        when the scored samples hold no contact of that finger (sklearn's
+        ``cross_validate`` keeps NaN scores). Without it, the score is the
+        mean over the fingers that have contact frames.
 
     Notes
     -----
     The score is minus the error, so that a better calibration scores
     higher, as sklearn expects. ``y`` must be the label frame; errors are
-    taken against the ground truth when ``y`` has ``true_*`` columns.
+    taken against the ground truth when ``y`` has ``true_*`` columns. A
+    score that finds nothing to score raises, except a one-finger contact
+    gap, which is NaN.
+
+    Examples
+    --------
+    >>> from glove_estimators.evaluation import get_scorer
+    >>> get_scorer("neg_pinch_gap_mm_ring")
+    CalibrationScorer('contact_gap_mm', motions=('pinch',), finger='ring')
     """
 
-    def __init__(self, metric, motions=ZERO_MOTIONS, pair=None, hand=None):
+    def __init__(self, metric, motions=None, pair=None, hand=None, finger=None):
         if metric not in _METRICS:
             raise ValueError(f"unknown metric {metric!r}; choose one of {', '.join(_METRICS)}")
-        self.metric, self.motions, self.pair, self.hand = metric, tuple(motions), pair, hand
+        if finger is not None and (metric != "contact_gap_mm" or finger not in FINGERS):
+            raise ValueError(f"finger={finger!r} needs metric='contact_gap_mm' and one of {', '.join(FINGERS)}")
+        if motions is None:
+            motions = CONTACT_MOTIONS if metric == "contact_gap_mm" else ZERO_MOTIONS
+        elif metric == "contact_gap_mm":
+            motions = _contact_motions(motions)
+        self.metric, self.motions, self.pair, self.hand, self.finger = metric, tuple(motions), pair, hand, finger
 
     def __call__(self, estimator, X, y) -> float:
         y = check_labels(y, len(X))
         angles = calibrated_frame(estimator, X)
-        error = _METRICS[self.metric](self, angles, y)
+        if self.metric == "contact_gap_mm":
+            hand = self.hand or fitted_hand(estimator, recording_handedness(y, X))
+            error = self._contact_gap(angles, y, hand)
+            if self.finger is not None:
+                return -float(error)
+        else:
+            error = _METRICS[self.metric](self, angles, y)
         if not np.isfinite(error):
             raise ValueError(f"the scored samples hold nothing for {self!r}; does the test fold have those motions?")
         return -float(error)
 
     def __repr__(self):
-        extra = f", motions={self.motions}" if self.metric == "abduction_rmse" else ""
+        extra = f", motions={self.motions}" if self.metric in ("abduction_rmse", "contact_gap_mm") else ""
         extra += f", pair={self.pair!r}" if self.pair else ""
+        extra += f", finger={self.finger!r}" if self.finger else ""
         return f"CalibrationScorer({self.metric!r}{extra})"
+
+    def _contact_gap(self, angles, y, hand):
+        """Mean gap over the finger's contact frames, or the mean of the per-finger means (NaN without frames)."""
+        fingers, _, gaps = _frame_gaps(angles, y, hand, self.motions)
+        per_finger = [gaps[fingers == f].mean() for f in ([self.finger] if self.finger else FINGERS)
+                      if (fingers == f).any()]
+        return float(np.mean(per_finger)) if per_finger else np.nan
 
     def _abduction_rmse(self, angles, y):
         table = abduction_errors(angles, y, self.motions)
@@ -183,6 +384,7 @@ _METRICS = {
     "joint_angle_rmse": CalibrationScorer._joint_angle_rmse,
     "fingertip_error_mm": CalibrationScorer._fingertip_error,
     "contact_error_mm": CalibrationScorer._contact_error,
+    "contact_gap_mm": CalibrationScorer._contact_gap,
 }
 
 
@@ -194,6 +396,10 @@ def _named_scorers():
         "neg_fingertip_error_mm": CalibrationScorer("fingertip_error_mm"),
         "neg_contact_error_mm": CalibrationScorer("contact_error_mm"),
     }
+    for name, motions in (("contact_gap_mm", CONTACT_MOTIONS), ("pinch_gap_mm", ("pinch",))):
+        scorers[f"neg_{name}"] = CalibrationScorer("contact_gap_mm", motions)
+        for finger in FINGERS:
+            scorers[f"neg_{name}_{finger}"] = CalibrationScorer("contact_gap_mm", motions, finger=finger)
     for pair in PAIRS:
         scorers[f"neg_zero_abduction_rmse_{pair}"] = CalibrationScorer("abduction_rmse", ZERO_MOTIONS, pair)
         scorers[f"neg_wedge_abduction_rmse_{pair}"] = CalibrationScorer("abduction_rmse", WEDGE_MOTIONS, pair)
