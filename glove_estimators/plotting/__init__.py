@@ -14,16 +14,17 @@ plot_gain                 beyond the paper: the gain over the flex plane
 plot_abduction_traces     Figs. 7 and 9: abduction along the trajectories
 plot_regression_fit       Fig. 8: angle/sensor pairs and the fitted line
 plot_hand_postures        Fig. 10: virtual hands side by side
+plot_thumb_contacts       Fig. 10 for the thumb: contacts per finger, per calibration
+plot_contact_gaps         beyond the paper: the contact gap per finger, as bars
 ========================  =================================================
 """
 
 from ._figures import (
-    METHOD_COLOURS, plot_abduction_traces, plot_coupling_tables, plot_gain, plot_hand_postures, plot_isosurface,
-    plot_regression_fit, save_figure,
+    METHOD_COLOURS, plot_abduction_traces, plot_contact_gaps, plot_coupling_tables, plot_gain, plot_hand_postures,
+    plot_isosurface, plot_regression_fit, plot_thumb_contacts, save_figure,
 )
 
 __all__ = [
-    "METHOD_COLOURS", "plot_abduction_traces", "plot_coupling_tables", "plot_gain", "plot_hand_postures",
-    "plot_isosurface",
-    "plot_regression_fit", "save_figure",
+    "METHOD_COLOURS", "plot_abduction_traces", "plot_contact_gaps", "plot_coupling_tables", "plot_gain",
+    "plot_hand_postures", "plot_isosurface", "plot_regression_fit", "plot_thumb_contacts", "save_figure",
 ]

@@ -15,11 +15,13 @@ import pandas as pd
 
 from .._extras import import_extra
 from ..evaluation._coupling import PAPER_TABLES, paper_coupling_comparison
-from ..evaluation._scoring import calibrated_frame, reference_angles
+from ..evaluation._scoring import (
+    GAP_COLUMNS, calibrated_frame, pooled_mean_gap, recording_handedness, reference_angles,
+)
 from ..hand._layouts import FINGERS, get_layout, layout_for_columns
 from ..hand._model import HandModel
 from ..maths import lut_grid
-from ..protocol._labels import MOTIONS, TRUE_PREFIX, ZERO_MOTIONS, check_labels, nominal_angles, select
+from ..protocol._labels import CONTACT_MOTIONS, MOTIONS, TRUE_PREFIX, ZERO_MOTIONS, check_labels, nominal_angles, select
 from .._pipeline import pipeline_steps
 
 #: Line colours of the methods the paper compares, the same in every figure.
@@ -591,36 +593,149 @@ def plot_hand_postures(poses: dict, hand=None, *, view=(25.0, -70.0), figsize=No
         raise ValueError("the frames hold no posture")
     hand = hand or HandModel()
     joints = {name: hand.forward_kinematics(frame) for name, frame in poses.items()}
-    # Palm frame (x to the fingers, y to the thumb, z out of the back) to plot axes with the fingers up.
-    upright = {name: pose.joints[..., [1, 2, 0]] for name, pose in joints.items()}
-    everything = np.concatenate([np.zeros((1, 3))] + [j.reshape(-1, 3) for j in upright.values()])
-    centre = (everything.max(axis=0) + everything.min(axis=0)) / 2
-    half = (everything.max(axis=0) - everything.min(axis=0)).max() / 2
-
-    fig = _new_figure(figsize or (2.6 * len(poses), 2.6 * n_rows + 0.3), layout=None)
-    fig.subplots_adjust(left=0.05, right=0.99, bottom=0.02, top=1.0 - 0.3 / (2.6 * n_rows + 0.3), wspace=0.0,
-                        hspace=0.05)
+    upright = {name: _upright(pose.joints) for name, pose in joints.items()}
+    box = _hand_box(upright.values())
+    fig = _hand_grid_figure(figsize, n_rows, len(poses))
     row_names = [str(label) for label in frames[0].index]
     for row in range(n_rows):
         for col, name in enumerate(poses):
-            ax = _add_3d_axes(fig, n_rows, len(poses), row * len(poses) + col + 1)
-            _draw_hand(ax, upright[name][row])
             gaps = joints[name].thumb_tip_distances()[row]
             nearest = int(np.argmin(gaps))
-            ax.text2D(0.5, 0.02, f"thumb-{FINGERS[nearest]} gap {gaps[nearest]:.0f} mm", transform=ax.transAxes,
-                      ha="center", fontsize=8)
-            ax.view_init(*view)
-            ax.set_xlim(centre[0] - half, centre[0] + half)
-            ax.set_ylim(centre[1] - half, centre[1] + half)
-            ax.set_zlim(centre[2] - half, centre[2] + half)
-            ax.set_box_aspect((1, 1, 1), zoom=1.3)
-            ax.set_axis_off()
-            if row == 0:
-                ax.set_title(name, fontsize=10)
-            if col == 0:
-                ax.text2D(-0.02, 0.5, row_names[row], transform=ax.transAxes, rotation=90, ha="right",
-                          va="center", fontsize=9)
+            ax = _add_3d_axes(fig, n_rows, len(poses), row * len(poses) + col + 1)
+            _hand_panel(ax, upright[name][row], box, view, f"thumb-{FINGERS[nearest]} gap {gaps[nearest]:.0f} mm",
+                        title=name if row == 0 else None, row_name=row_names[row] if col == 0 else None)
     return fig
+
+
+def plot_thumb_contacts(angles_by_method: dict, y: pd.DataFrame, hand=None, *, motion="contact", fingers=FINGERS,
+                        view=(25.0, -70.0), figsize=None):
+    """The virtual hand at a thumb-finger contact, one column per calibration and one row per finger (Fig. 10 style).
+
+    For each finger the middle frame of its ``motion`` frames (the thumb tip
+    held on that fingertip) is drawn in every calibration's virtual hand,
+    with the gap between the two tips written under it: a calibration with
+    visual fidelity closes it (see
+    :func:`~glove_estimators.evaluation.contact_gaps`). No ground truth is
+    needed; to show the true pose beside the calibrations, add the
+    ``true_*`` columns of ``y`` as one more entry.
+
+    Parameters
+    ----------
+    angles_by_method : dict of str to pandas.DataFrame
+        Calibrated angles in degrees, each with the rows of ``y``, for
+        example ``{"two-point": ..., "thumb": ...}``.
+    y : pandas.DataFrame
+        Labels of the same samples.
+    hand : HandModel or dict of str to HandModel, optional
+        The hand each calibration drives, one for all or one per method
+        (for a fitted calibration
+        :func:`~glove_estimators.evaluation.fitted_hand`); by default
+        ``HandModel`` with the recording's handedness.
+    motion : {"contact", "pinch"}, default="contact"
+    fingers : sequence of str, default=("index", "middle", "ring", "pinky")
+    view : (float, float), default=(25.0, -70.0)
+        Elevation and azimuth of the camera in degrees, as in :func:`plot_hand_postures`.
+    figsize : (float, float), optional
+        In inches; by default 2.6 inches per hand.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        When a frame does not have the rows of ``y``, a method has no hand,
+        or ``y`` has no ``motion`` frame of one of the fingers.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from glove_estimators.plotting import plot_thumb_contacts
+    >>> y = pd.DataFrame({"motion": ["contact"], "pair": [""], "finger": ["index"], "repetition": [0]})
+    >>> short = pd.DataFrame({"index_mpj": [50.0], "index_pij": [50.0], "thumb_rotation": [30.0], "thumb_mpj": [20.0]})
+    >>> closed = short.assign(thumb_rotation=56.0, thumb_mpj=48.0, thumb_ij=34.0, thumb_abduction=20.0)
+    >>> fig = plot_thumb_contacts({"two-point": short, "thumb": closed}, y, fingers="index")
+    >>> [ax.texts[0].get_text() for ax in fig.axes]
+    ['thumb-index gap 39.9 mm', 'thumb-index gap 0.7 mm']
+    """
+    y = check_labels(y)
+    if not angles_by_method:
+        raise ValueError("angles_by_method is empty; pass at least one {method: calibrated angles} entry")
+    fingers = (fingers,) if isinstance(fingers, str) else tuple(fingers)
+    for name, angles in angles_by_method.items():
+        if len(angles) != len(y):
+            raise ValueError(f"the angles of {name!r} have {len(angles)} rows but y has {len(y)}; pass the "
+                             f"calibrated angles of the labelled samples")
+    hands = _hands_by_method(hand, angles_by_method, y)
+    picks = []
+    for finger in fingers:
+        if finger not in FINGERS:
+            raise ValueError(f"unknown finger {finger!r}; choose among {', '.join(FINGERS)}")
+        rows = np.flatnonzero(select(y, motion, finger=finger))
+        if not len(rows):
+            raise ValueError(f"y has no '{motion}' frame of the {finger}; record that step or leave the finger "
+                             f"out (fingers=...)")
+        picks.append(rows[len(rows) // 2])
+    joints = {name: hands[name].forward_kinematics(angles.iloc[picks]) for name, angles in angles_by_method.items()}
+    upright = {name: _upright(pose.joints) for name, pose in joints.items()}
+    box = _hand_box(upright.values())
+    fig = _hand_grid_figure(figsize, len(fingers), len(angles_by_method))
+    for row, finger in enumerate(fingers):
+        for col, name in enumerate(angles_by_method):
+            gap = joints[name].thumb_tip_distances()[row, FINGERS.index(finger)]
+            ax = _add_3d_axes(fig, len(fingers), len(angles_by_method), row * len(angles_by_method) + col + 1)
+            _hand_panel(ax, upright[name][row], box, view, f"thumb-{finger} gap {gap:.1f} mm",
+                        title=name if row == 0 else None, row_name=f"{motion}: {finger}" if col == 0 else None)
+    return fig
+
+
+def _hands_by_method(hand, angles_by_method, y):
+    """One HandModel per method, from one hand for all, a dict of them, or the recording's default hand."""
+    if hand is None:
+        hand = HandModel(handedness=recording_handedness(y))
+    if isinstance(hand, HandModel):
+        return dict.fromkeys(angles_by_method, hand)
+    missing = [name for name in angles_by_method if name not in hand]
+    if missing:
+        raise ValueError(f"hand gives no HandModel for {', '.join(map(repr, missing))}; pass one hand for all "
+                         f"methods or one per method")
+    return hand
+
+
+def _upright(joints):
+    """Palm frame (x to the fingers, y to the thumb, z out of the back) to plot axes with the fingers up."""
+    return joints[..., [1, 2, 0]]
+
+
+def _hand_box(uprights):
+    """Centre and half side of one cube holding the wrist and every joint, so that all panels share a scale."""
+    everything = np.concatenate([np.zeros((1, 3))] + [j.reshape(-1, 3) for j in uprights])
+    return (everything.max(axis=0) + everything.min(axis=0)) / 2, (everything.max(axis=0) - everything.min(axis=0)).max() / 2
+
+
+def _hand_grid_figure(figsize, n_rows, n_cols):
+    fig = _new_figure(figsize or (2.6 * n_cols, 2.6 * n_rows + 0.3), layout=None)
+    fig.subplots_adjust(left=0.05, right=0.99, bottom=0.02, top=1.0 - 0.3 / (2.6 * n_rows + 0.3), wspace=0.0,
+                        hspace=0.05)
+    return fig
+
+
+def _hand_panel(ax, joints, box, view, caption, title=None, row_name=None):
+    """One hand in its 3D panel: drawn, captioned underneath, seen from ``view`` in the shared cube ``box``."""
+    centre, half = box
+    _draw_hand(ax, joints)
+    ax.text2D(0.5, 0.02, caption, transform=ax.transAxes, ha="center", fontsize=8)
+    ax.view_init(*view)
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+    ax.set_box_aspect((1, 1, 1), zoom=1.3)
+    ax.set_axis_off()
+    if title is not None:
+        ax.set_title(title, fontsize=10)
+    if row_name is not None:
+        ax.text2D(-0.02, 0.5, row_name, transform=ax.transAxes, rotation=90, ha="right", va="center", fontsize=9)
 
 
 def _draw_hand(ax, joints):
@@ -632,3 +747,90 @@ def _draw_hand(ax, joints):
         colour = "tab:red" if finger == 0 else "tab:brown"
         ax.plot(*chain.T, color=colour, linewidth=2.0, marker="o", markersize=2.5)
     ax.scatter(*joints[:, -1, :].T, s=10, color="black", depthshade=False)
+
+
+# -- contact gaps -------------------------------------------------------------
+
+def plot_contact_gaps(table, *, motion=None, figsize=(6.5, 3.8)):
+    """The virtual contact gap per finger as a grouped bar chart, one bar per calibration.
+
+    Each bar is the mean gap (mm) over all the frames behind its rows,
+    pooled over folds and motions (:func:`~glove_estimators.evaluation.pooled_mean_gap`),
+    and is labelled with its value; a finger without frames is marked
+    ``no frames`` instead.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame or dict of str to pandas.DataFrame
+        :func:`~glove_estimators.evaluation.contact_gaps` tables: one with a
+        ``method`` column, such as the gaps of
+        ``compare(..., return_contact_gaps=True)``, or a dict
+        ``{method: table}``. A table without ``method`` is one calibration.
+    motion : {"contact", "pinch"}, optional
+        Draw one motion's frames only; by default both.
+    figsize : (float, float), default=(6.5, 3.8)
+        In inches.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from glove_estimators.plotting import plot_contact_gaps
+    >>> two_point = pd.DataFrame({"finger": ["index", "pinky"], "motion": ["contact"] * 2,
+    ...                           "mean_gap_mm": [30.0, 80.0], "n": [10, 10]})
+    >>> thumb = two_point.assign(mean_gap_mm=[3.0, 4.5])
+    >>> fig = plot_contact_gaps({"two-point": two_point, "thumb": thumb})
+    >>> [t.get_text() for t in fig.axes[0].texts][-2:]
+    ['3.0', '4.5']
+    """
+    table = _gap_table(table)
+    if motion is not None:
+        table = table[table["motion"] == motion]
+        if table.empty:
+            raise ValueError(f"the table holds no {motion!r} rows; pass motion='contact', 'pinch' or None")
+    methods = list(dict.fromkeys(table["method"]))
+    fingers = [f for f in FINGERS if f in set(table["finger"])]
+    pooled = table.groupby(["method", "finger"], sort=False)[["mean_gap_mm", "n"]].apply(pooled_mean_gap)
+
+    fig = _new_figure(figsize)
+    ax = fig.subplots()
+    width = 0.8 / len(methods)
+    x = np.arange(len(fingers))
+    for k, name in enumerate(methods):
+        heights = np.array([pooled.get((name, f), np.nan) for f in fingers], dtype=float)
+        at = x + (k - (len(methods) - 1) / 2) * width
+        drawn = ax.bar(at, np.nan_to_num(heights), width, label=name, color=METHOD_COLOURS.get(name, f"C{k + 3}"))
+        for position, height, bar in zip(at, heights, drawn, strict=True):
+            text = "no frames" if np.isnan(height) else f"{height:.1f}"
+            ax.text(position, bar.get_height(), text, ha="center", va="bottom", fontsize=7,
+                    rotation=90 if np.isnan(height) else 0)
+    ax.set_xticks(x, fingers)
+    ax.set_ylabel("mean thumb-fingertip gap (mm)")
+    ax.margins(y=0.15)
+    recorded = set(table.loc[table["n"] > 0, "motion"]) or set(table["motion"])
+    shown = " and ".join(m for m in CONTACT_MOTIONS if m in recorded)
+    ax.set_title(f"Virtual contact gap on the {shown} frames", fontsize=10)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def _gap_table(table) -> pd.DataFrame:
+    """One long gap table with a ``method`` column, from a table or a dict of tables."""
+    if isinstance(table, dict):
+        if not table:
+            raise ValueError("the dict of gap tables is empty; pass at least one {method: contact_gaps(...)} entry")
+        table = pd.concat([t.assign(method=name) for name, t in table.items()], ignore_index=True)
+    if not isinstance(table, pd.DataFrame):
+        raise ValueError(f"expected a contact-gap table (a DataFrame), got {type(table).__name__}")
+    needed = ["finger", "motion", "mean_gap_mm", "n"]
+    missing = [c for c in needed if c not in table.columns]
+    if missing:
+        raise ValueError(f"the table lacks the column(s) {', '.join(missing)}; pass the output of "
+                         f"evaluation.contact_gaps (columns {', '.join(GAP_COLUMNS)}) or the gaps of "
+                         f"compare(..., return_contact_gaps=True)")
+    if table.empty:
+        raise ValueError("the gap table has no rows")
+    return table if "method" in table.columns else table.assign(method="calibration")
