@@ -1,5 +1,7 @@
 """The virtual contact gap against geometry worked out independently, on synthetic contact and pinch frames."""
 
+import re
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -257,3 +259,15 @@ def test_a_simulated_session_without_ground_truth_is_scored_and_compared():
     score = get_scorer("neg_contact_gap_mm")(fitted, X.iloc[test], real.iloc[test])
     per_finger = expected.groupby("finger")[["mean_gap_mm", "n"]].apply(pooled_mean_gap)
     assert score == pytest.approx(-per_finger.mean())
+
+
+def test_the_user_guide_lists_every_scorer():
+    from pathlib import Path
+
+    page = (Path(__file__).resolve().parents[2] / "docs" / "user_guide.rst").read_text(encoding="utf-8")
+    table = page[page.index("The scorers, by name"):page.index("The gap is measured in the hand")]
+    listed = set(re.findall(r"``(\w+)``", table))
+    suffixes = {f"_{f}" for f in FINGERS} | {"_index_middle", "_middle_ring", "_ring_pinky"}
+    for name in get_scorer_names():
+        stem = next((name[:-len(s)] for s in suffixes if name.endswith(s) and name[:-len(s)] in listed), name)
+        assert stem in listed, f"add {name} to the scorer table of docs/user_guide.rst"
