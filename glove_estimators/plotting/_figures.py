@@ -210,15 +210,10 @@ def plot_abduction_traces(angles_by_method: dict, y: pd.DataFrame, pair: str, mo
     >>> [ax.get_title() for ax in fig.axes]
     ['zero_left', 'zero_both', 'zero_right']
     """
-    y = check_labels(y)
-    if not angles_by_method:
-        raise ValueError("angles_by_method is empty; pass at least one {method: calibrated angles} entry")
+    y = _check_angles_by_method(angles_by_method, y)
     motions = (motions,) if isinstance(motions, str) else tuple(motions)
     sensor = _pair_sensor(pair, next(iter(angles_by_method.values())).columns)
     for name, angles in angles_by_method.items():
-        if len(angles) != len(y):
-            raise ValueError(f"the angles of {name!r} have {len(angles)} rows but y has {len(y)}; pass the "
-                             f"calibrated angles of the labelled samples")
         if sensor not in angles.columns:
             raise ValueError(f"the angles of {name!r} have no column {sensor!r}, the abduction of {pair!r}")
     reference = reference_angles(y, sensor)
@@ -254,6 +249,18 @@ def plot_abduction_traces(angles_by_method: dict, y: pd.DataFrame, pair: str, mo
     fig.suptitle(f"Abduction of the {pair.replace('_', '-')} pair along its {along} trajectories".replace("  ", " "),
                  fontsize=11)
     return fig
+
+
+def _check_angles_by_method(angles_by_method, y):
+    """``y`` checked, and every method's calibrated angles having its rows; refuse an empty dict."""
+    y = check_labels(y)
+    if not angles_by_method:
+        raise ValueError("angles_by_method is empty; pass at least one {method: calibrated angles} entry")
+    for name, angles in angles_by_method.items():
+        if len(angles) != len(y):
+            raise ValueError(f"the angles of {name!r} have {len(angles)} rows but y has {len(y)}; pass the "
+                             f"calibrated angles of the labelled samples")
+    return y
 
 
 # -- Figs. 5 and 6 ------------------------------------------------------------
@@ -633,10 +640,9 @@ def plot_thumb_contacts(angles_by_method: dict, y: pd.DataFrame, hand=None, *, m
         ``HandModel`` with the recording's handedness.
     motion : {"contact", "pinch"}, default="contact"
     fingers : sequence of str, default=("index", "middle", "ring", "pinky")
-    view : (float, float), default=(25.0, -70.0)
-        Elevation and azimuth of the camera in degrees, as in :func:`plot_hand_postures`.
-    figsize : (float, float), optional
-        In inches; by default 2.6 inches per hand.
+        One row each, in this order.
+    view, figsize
+        The camera and the size, as in :func:`plot_hand_postures`.
 
     Returns
     -------
@@ -659,14 +665,8 @@ def plot_thumb_contacts(angles_by_method: dict, y: pd.DataFrame, hand=None, *, m
     >>> [ax.texts[0].get_text() for ax in fig.axes]
     ['thumb-index gap 39.9 mm', 'thumb-index gap 0.7 mm']
     """
-    y = check_labels(y)
-    if not angles_by_method:
-        raise ValueError("angles_by_method is empty; pass at least one {method: calibrated angles} entry")
+    y = _check_angles_by_method(angles_by_method, y)
     fingers = (fingers,) if isinstance(fingers, str) else tuple(fingers)
-    for name, angles in angles_by_method.items():
-        if len(angles) != len(y):
-            raise ValueError(f"the angles of {name!r} have {len(angles)} rows but y has {len(y)}; pass the "
-                             f"calibrated angles of the labelled samples")
     hands = _hands_by_method(hand, angles_by_method, y)
     picks = []
     for finger in fingers:
