@@ -32,7 +32,7 @@ Physics versions:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 import numpy as np
@@ -40,10 +40,11 @@ import pandas as pd
 from scipy.optimize import least_squares
 
 from ..hand._layouts import FINGERS, PAIR_FINGERS, PAIR_SENSORS, PAIRS, GloveLayout, get_layout
-from ..hand._model import DEFAULT_LIMITS, DIJ_PER_PIJ, HandModel
+from ..hand._model import DEFAULT_LIMITS, DIJ_PER_PIJ, HAND_FINGERS, HandModel
 from ..protocol._labels import TRUE_PREFIX
 from ..protocol._labels import WEDGE_MOTIONS
 from ..protocol._steps import JOINTS, PROTOCOL, TEST_STEPS, ProtocolStep, ProtocolTiming, n_frames
+from ._touch import solve_touch
 
 #: Every joint angle the simulated hand has, named like the 22-sensor glove columns.
 ANGLES = JOINTS
@@ -111,6 +112,56 @@ class GlovePhysics:
     pinch_steps : bool
         Whether the user records the protocol's ``pinch`` steps; the
         versions up to ``"v3"`` predate them, so their sessions stay as they were.
+    hand_scale_sd : float
+        Relative standard deviation of the user's overall hand size: every
+        link length and finger base of the library's default hand times one
+        factor drawn around 1 (:meth:`HandModel.scaled`). Hand length varies
+        by about 5 % of its mean among adults of one sex (anthropometric
+        surveys such as ANSUR II: men 194 +/- 10 mm, women 180 +/- 9 mm).
+    link_length_sd : float
+        Relative standard deviation of each of the 15 link lengths on top of
+        the overall size: segment-to-hand-length ratios differ between people
+        by a few percent (Buchholz, Armstrong and Goldstein 1992 report their
+        spread).
+    thumb_base_sd_mm, finger_base_sd_mm : float
+        Standard deviation, per coordinate, of where the thumb's and each
+        finger's base joint sits in the palm, after scaling (our estimates:
+        the thumb's carpometacarpal joint is the least certain of them).
+        All four geometry fields 0 give the library's default hand.
+    thumb_abduction_per_rotation : float
+        Counts (8-bit scale, per degree) that the thumb abduction sensor reads
+        of the thumb rotation, counted in the direction of its own angle (a
+        negative value reads as less abduction): the sensor over the thumb's
+        web relaxes as the metacarpal tips towards the palm.
+    thumb_rotation_per_abduction, thumb_rotation_per_mpj : float
+        Counts per degree that the thumb rotation sensor reads of the thumb
+        abduction and of the thumb MPJ flexion, in the direction of its own
+        angle: it runs across the thenar, which both stretch. The thumb
+        sensors read, with ``g`` the gains and ``d`` the directions::
+
+            abduction = offset + d_abd * (g_abd * abd + thumb_abduction_per_rotation * rot)
+            rotation  = offset + d_rot * (g_rot * rot + thumb_rotation_per_abduction * abd
+                                          + thumb_rotation_per_mpj * mpj)
+
+        A two-point line per sensor cannot undo either coupling.
+    touching_contacts : bool
+        Whether ``contact`` and ``pinch`` are solved, frame by frame and after
+        every involuntary motion, in the user's own hand so that the thumb tip
+        really touches the fingertip (within micrometres) and the angles stay
+        within the static limits. A joint the glove has no sensor for is then
+        set the way :meth:`HandModel.forward_kinematics` fills it in when its
+        column is missing (a DIJ follows its PIJ), except the thumb rotation,
+        without which no thumb reaches a fingertip: on a glove without a thumb
+        rotation sensor (the 5DT 16) ``y`` holds ``true_thumb_rotation`` as
+        well, so that the true columns always describe a pose that touches.
+        Without it, the contact pose is solved once in the default hand and
+        the rest position and a jitter are added to it, as in ``"v2"``.
+    pinch_curl_deg : float
+        How far the finger's MPJ and PIJ flexions curl in and stretch out
+        around the contact pose during ``pinch`` (degrees either side).
+    pinch_roll_deg : float
+        How far the thumb's abduction and rotation roll around the contact
+        pose during ``pinch`` while its tip stays on the fingertip.
     """
 
     noise_counts: float = 0.6
@@ -136,13 +187,30 @@ class GlovePhysics:
     sweep_flex_drift_deg: float = 1.0
     past_range_flex: float = 0.0
     pinch_steps: bool = False
+    hand_scale_sd: float = 0.0
+    link_length_sd: float = 0.0
+    thumb_base_sd_mm: float = 0.0
+    finger_base_sd_mm: float = 0.0
+    thumb_abduction_per_rotation: float = 0.0
+    thumb_rotation_per_abduction: float = 0.0
+    thumb_rotation_per_mpj: float = 0.0
+    touching_contacts: bool = False
+    pinch_curl_deg: float = 20.0
+    pinch_roll_deg: float = 8.0
 
 
 #: Named physics versions (see the module's notes). A change to what the
 #: simulator does gets a new name; accuracy tests pin the name they measured.
-PHYSICS = MappingProxyType({"v2": GlovePhysics(), "v3": GlovePhysics(past_range_flex=1.15)})
+PHYSICS = MappingProxyType({
+    "v2": GlovePhysics(),
+    "v3": GlovePhysics(past_range_flex=1.15),
+    "v4": GlovePhysics(past_range_flex=1.15, pinch_steps=True, hand_scale_sd=0.05, link_length_sd=0.04,
+                       thumb_base_sd_mm=4.0, finger_base_sd_mm=2.0, thumb_abduction_per_rotation=-0.35,
+                       thumb_rotation_per_abduction=0.3, thumb_rotation_per_mpj=0.25, touching_contacts=True,
+                       pinch_curl_deg=20.0, pinch_roll_deg=8.0),
+})
 #: The default physics version.
-DEFAULT_PHYSICS = "v2"
+DEFAULT_PHYSICS = "v4"
 _RETIRED_PHYSICS = {
     "v1": "its user moved the wrist, thumb and palm arch where the protocol's instructions do not ask for it, "
           "and no code reproduces those motions any more",
@@ -193,10 +261,18 @@ class GloveSimulator:
         self.physics, self.physics_name = _physics(physics)
         self.seed = int(seed)
         self.sample_rate_hz = float(sample_rate_hz)
-        self.hand = HandModel(handedness=handedness)
+        # The user's own hand, from a stream of its own so that the other draws do not depend on it.
+        self.hand: HandModel = _draw_hand(np.random.default_rng([self.seed, 3]), handedness, self.physics)
         rng = np.random.default_rng([self.seed, 0])
         self.user = _draw_user(rng, self.physics)
         self.donning = _draw_donning(rng, self.layout, self.physics)
+
+    @property
+    def true_columns(self) -> tuple[str, ...]:
+        """The joints whose true angles a session writes (``true_<joint>``): the glove's sensors, and under
+        touching contacts the thumb rotation too when the glove has no sensor for it."""
+        extra = ("thumb_rotation",) if self.physics.touching_contacts and "thumb_rotation" not in self.layout else ()
+        return self.layout.names + extra
 
     # -- the sensor model -------------------------------------------------
 
@@ -218,10 +294,20 @@ class GloveSimulator:
                     coupling = (p.flex_abduction_coupling * np.abs(_finger_abduction(angles, finger))
                                 + p.flex_neighbour_coupling * _neighbour_flexion(angles, finger))
                     value = value + sensor.direction * coupling
+                elif sensor.kind == "thumb":
+                    value = value + sensor.direction * self._thumb_coupling(name, angles)
             else:
                 value = d["offset"][name] + sensor.direction * self._abduction_response(sensor.pair, angles)
             out[name] = value * self.count_scale
         return pd.DataFrame(out)
+
+    def _thumb_coupling(self, name, angles):
+        """Counts (8-bit scale, before the direction) that a thumb sensor reads of the thumb's other joints."""
+        p = self.physics
+        terms = {"thumb_abduction": ((p.thumb_abduction_per_rotation, "thumb_rotation"),),
+                 "thumb_rotation": ((p.thumb_rotation_per_abduction, "thumb_abduction"),
+                                    (p.thumb_rotation_per_mpj, "thumb_mpj"))}.get(name, ())
+        return sum((c * angles[joint] for c, joint in terms if c), 0.0)
 
     def _abduction_response(self, pair, angles):
         """Counts (8-bit scale, before the direction) that spread and stretch add to the flat reading."""
@@ -390,6 +476,22 @@ def _draw_user(rng, physics):
     return {"fist": fist, "spread": spread, "reach": reach, "rest": rest}
 
 
+def _draw_hand(rng, handedness, physics) -> HandModel:
+    """The user's own hand geometry: the default hand scaled, each link and base a little different."""
+    if not (physics.hand_scale_sd or physics.link_length_sd or physics.thumb_base_sd_mm or physics.finger_base_sd_mm):
+        return HandModel(handedness=handedness)
+    scaled = HandModel(handedness=handedness).scaled(1.0 + physics.hand_scale_sd * rng.standard_normal())
+    links, bases = {}, {}
+    for finger in HAND_FINGERS:
+        factors = 1.0 + physics.link_length_sd * rng.standard_normal(3)
+        links[finger] = tuple(round(float(v), 2) for v in np.asarray(scaled.link_lengths[finger]) * factors)
+        position, yaw = scaled.finger_bases[finger]
+        sd = physics.thumb_base_sd_mm if finger == "thumb" else physics.finger_base_sd_mm
+        moved = np.asarray(position) + sd * rng.standard_normal(3)
+        bases[finger] = (tuple(round(float(v), 2) for v in moved), yaw)
+    return replace(scaled, link_lengths=links, finger_bases=bases)
+
+
 def _draw_donning(rng, layout, physics):
     """Gains, offsets and asymmetries of this donning of the glove, in 8-bit counts."""
     gain, offset = {}, {}
@@ -425,6 +527,15 @@ def _neighbour_flexion(angles, finger):
 
 
 # -- motions ---------------------------------------------------------------
+
+#: The thumb's joints a touching contact solves, with the finger's MPJ and PIJ (and the palm arch for ring and pinky).
+_TOUCH_JOINTS = ("thumb_rotation", "thumb_abduction", "thumb_mpj", "thumb_ij")
+#: The pose a user's contact starts from before it is made to touch (degrees; a small jitter per repetition).
+_NATURAL_CONTACT = {"thumb_rotation": 45.0, "thumb_abduction": 10.0, "thumb_mpj": 35.0, "thumb_ij": 45.0,
+                    **{f"{f}_mpj": 45.0 for f in FINGERS}, **{f"{f}_pij": 55.0 for f in FINGERS}, "palm_arch": 20.0}
+#: How firmly each joint keeps to the motion while the contact is made: the thumb's flexions give way most.
+_TOUCH_WEIGHTS = {"thumb_mpj": 0.2, "thumb_ij": 0.2, **{f"{f}_pij": 0.5 for f in FINGERS}}
+
 
 def _bumps(n, cycles):
     """0 → 1 → 0, ``cycles`` times, smoothly (a raised cosine)."""
@@ -526,6 +637,9 @@ class _Recorder:
         angles[held] = angles[held] + p.still_finger_leak * _neighbour_flexion(angles, finger)
 
     def _contact(self, step, angles, n, rng):
+        if self.sim.physics.touching_contacts:
+            self._touch(step.finger, angles, n, rng, pinch=False)
+            return
         pose = self._contact_pose(step.finger, rng)
         pose[f"{step.finger}_dij"] = DIJ_PER_PIJ * pose[f"{step.finger}_pij"]  # as the contact solver assumed
         for a, v in pose.items():
@@ -565,6 +679,63 @@ class _Recorder:
         jitter = rng.normal(0.0, 1.0, len(names))
         return dict(zip(names, np.clip(fit.x + jitter, bounds[:, 0], bounds[:, 1]), strict=True))
 
+    def _pinch(self, step, angles, n, rng):
+        self._touch(step.finger, angles, n, rng, pinch=True)
+
+    def _touch(self, finger, angles, n, rng, pinch):
+        """Thumb tip on the fingertip in every frame, in the user's own hand, solved after the tremor.
+
+        The user first finds a contact pose near a natural one of their own;
+        a ``pinch`` then curls the finger in and out around it while the
+        thumb rolls. Those motions and the tremor make the pose each frame
+        would take; the solve moves it, mostly through the thumb, onto the
+        nearest pose in the static limits that touches.
+        """
+        p, layout, still = self.sim.physics, self.sim.layout, self.still
+        user_rest = self.sim.user["rest"]
+        for a in still:
+            angles[a] = np.full(n, user_rest[a])
+        names = [a for a in _TOUCH_JOINTS + (f"{finger}_mpj", f"{finger}_pij") if a not in still]
+        if finger in ("ring", "pinky") and "palm_arch" not in still:
+            names.append("palm_arch")  # the arch rolls only the ring and pinky bases
+        bounds = np.array([(DEFAULT_LIMITS[a].low, DEFAULT_LIMITS[a].high) for a in names])
+        dij, pij = f"{finger}_dij", f"{finger}_pij"
+        # On a glove without the DIJ sensor, the DIJ is what the hand model assumes when it is missing.
+        dij_offset = angles[dij] - user_rest[dij] if dij in layout else np.zeros(n)
+        low, high = DEFAULT_LIMITS[dij].low, DEFAULT_LIMITS[dij].high
+
+        def dij_follows(offset):
+            def follow(frame):
+                if dij not in still:
+                    copies = len(frame[pij]) // len(offset)
+                    frame[dij] = np.clip(DIJ_PER_PIJ * frame[pij] + np.tile(offset, copies), low, high)
+            return follow
+
+        context = {a: v for a, v in angles.items() if a not in names}
+        preferred = np.array([_NATURAL_CONTACT[a] for a in names]) + rng.normal(0.0, 4.0, len(names))
+        pose, _ = solve_touch(self.sim.hand, {a: v[:1] for a, v in context.items()}, finger, names,
+                              preferred[None], np.ones(len(names)), bounds, follow=dij_follows(dij_offset[:1]),
+                              iterations=100)
+        tremor = np.stack([angles[a] - user_rest[a] for a in names], axis=1)
+        desired = pose + tremor
+        weights = np.array([_TOUCH_WEIGHTS.get(a, 1.0) for a in names])
+        if pinch:
+            t = np.linspace(0.0, 1.0, n)
+            curl = p.pinch_curl_deg * (2.0 * _bumps(n, self.timing.cycles) - 1.0)
+            phase = rng.uniform(0.0, 2.0 * np.pi)
+            roll = {"thumb_abduction": np.sin(2.0 * np.pi * 1.5 * t + phase),
+                    "thumb_rotation": np.cos(2.0 * np.pi * 1.5 * t + phase)}
+            for j, a in enumerate(names):
+                if a in (f"{finger}_mpj", pij):
+                    desired[:, j] += curl
+                elif a in roll:
+                    desired[:, j] += p.pinch_roll_deg * roll[a]
+        solved, _ = solve_touch(self.sim.hand, context, finger, names, desired, weights, bounds,
+                                start=np.repeat(pose, n, axis=0), follow=dij_follows(dij_offset), iterations=80)
+        for j, a in enumerate(names):
+            angles[a] = solved[:, j]
+        dij_follows(dij_offset)(angles)
+
     @staticmethod
     def _clip_to_limits(angles):
         for a in ANGLES:
@@ -601,7 +772,7 @@ class _Recorder:
                 start += n
             nominal_cols[name] = column
         y = pd.concat([y, pd.DataFrame(nominal_cols, index=X.index),
-                       pd.DataFrame({TRUE_PREFIX + a: truth[a] for a in sim.layout.names}, index=X.index)], axis=1)
+                       pd.DataFrame({TRUE_PREFIX + a: truth[a] for a in sim.true_columns}, index=X.index)], axis=1)
         metadata = {
             "layout": sim.layout.name, "glove_model": sim.layout.model, "handedness": sim.layout.handedness,
             "sample_rate_hz": sim.sample_rate_hz, "source": "simulator",
@@ -621,5 +792,5 @@ _MOTIONS = {
     **{f"{kind}_{side}": _Recorder._trajectory for kind in ("zero", "wedge") for side in ("left", "both", "right")},
     "zero_deep": _Recorder._trajectory,
     "abduct_sweep": _Recorder._abduct_sweep, "hold_still": _Recorder._hold_still, "contact": _Recorder._contact,
-    "free": _Recorder._free,
+    "pinch": _Recorder._pinch, "free": _Recorder._free,
 }
