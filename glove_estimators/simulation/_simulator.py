@@ -11,13 +11,35 @@ stay still, the wobble of a pair's abduction around zero.
 
 Physics versions:
 
+``"v4"`` (the default)
+    ``"v3"`` and the thumb as a real test of a thumb calibration. Each user
+    has a hand of their own (:attr:`GloveSimulator.hand`): the library's
+    default hand scaled by a factor drawn around 1 (5 % standard deviation),
+    each link length 4 % apart on top of that, the thumb base moved by 4 mm
+    and the finger bases by 2 mm per coordinate; a drawn hand whose thumb
+    cannot reach every fingertip within the static limits is drawn again
+    (about a third are). The thumb sensors cross-couple,
+    in counts per degree (8-bit scale) added in the direction of the sensor's
+    own angle: the abduction sensor reads -0.35 of the thumb rotation, the
+    rotation sensor 0.3 of the thumb abduction and 0.25 of the thumb MPJ
+    flexion (the thumb gains are about 1.4; see :class:`GlovePhysics`). The
+    user records the protocol's ``pinch`` steps, and ``contact`` and
+    ``pinch`` are solved frame by frame, after the tremor, in the user's own
+    hand: the true thumb tip is on the fingertip (well within 1 mm) on every
+    such frame, for the angles the session's true columns hold (a glove
+    without a thumb rotation sensor gets ``true_thumb_rotation`` too). In a
+    ``pinch`` the finger curls in and out twice by 25 degrees either side of
+    the contact pose and the thumb's abduction and rotation roll by 15
+    degrees, as far as the contact and the limits let them. A
+    two-point thumb calibration leaves those contacts tens of millimetres
+    open in the default hand.
 ``"v3"``
     ``"v2"`` and, at the end of every repetition, the held-out test motion
     ``zero_deep`` of each pair (:data:`~glove_estimators.protocol.TEST_STEPS`):
     all four fingers clench ``past_range_flex`` times as far as the user's
     fist at zero abduction, past the range the zero trajectories cover (the
     MPJ joints stop 5 degrees past their static limit).
-``"v2"`` (the default)
+``"v2"``
     The user follows the protocol definition: no joint moves that the
     instruction does not ask for, and the thumb and wrist steps are recorded.
 ``"v1"``
@@ -195,8 +217,8 @@ class GlovePhysics:
     thumb_rotation_per_abduction: float = 0.0
     thumb_rotation_per_mpj: float = 0.0
     touching_contacts: bool = False
-    pinch_curl_deg: float = 20.0
-    pinch_roll_deg: float = 8.0
+    pinch_curl_deg: float = 25.0
+    pinch_roll_deg: float = 15.0
 
 
 #: Named physics versions (see the module's notes). A change to what the
@@ -207,7 +229,7 @@ PHYSICS = MappingProxyType({
     "v4": GlovePhysics(past_range_flex=1.15, pinch_steps=True, hand_scale_sd=0.05, link_length_sd=0.04,
                        thumb_base_sd_mm=4.0, finger_base_sd_mm=2.0, thumb_abduction_per_rotation=-0.35,
                        thumb_rotation_per_abduction=0.3, thumb_rotation_per_mpj=0.25, touching_contacts=True,
-                       pinch_curl_deg=20.0, pinch_roll_deg=8.0),
+                       pinch_curl_deg=25.0, pinch_roll_deg=15.0),
 })
 #: The default physics version.
 DEFAULT_PHYSICS = "v4"
@@ -240,9 +262,17 @@ class GloveSimulator:
         Seeds the user, the donning and every recording, so that the same
         arguments always give the same samples.
     physics : str or GlovePhysics
-        A name of :data:`PHYSICS` (``"v2"``, the default) or a custom
+        A name of :data:`PHYSICS` (``"v4"``, the default) or a custom
         :class:`GlovePhysics`.
     sample_rate_hz : float
+
+    Attributes
+    ----------
+    hand : HandModel
+        The user's own hand geometry, which the contacts are solved in: under
+        ``"v4"`` it differs from the library's default :class:`HandModel` in
+        its link lengths and finger bases; under ``"v2"`` and ``"v3"`` it is
+        the default model.
 
     Examples
     --------
@@ -253,6 +283,12 @@ class GloveSimulator:
     (18, ['abduct_sweep', 'contact', 'fist'])
     >>> bool(X.min().min() >= 1 and X.max().max() <= 254)
     True
+
+    The user's own hand is not the library's default one (under ``"v4"``):
+
+    >>> from glove_estimators import HandModel
+    >>> sim.hand == HandModel(), GloveSimulator(seed=1, physics="v3").hand == HandModel()
+    (False, True)
     """
 
     def __init__(self, layout="cyberglove_22", handedness="right", seed=0, physics=DEFAULT_PHYSICS,
@@ -365,9 +401,10 @@ class GloveSimulator:
         postures (``flat``, ``fist``, ``spread``, the thumb and wrist steps),
         for every pair ``zero_left``/``zero_both``/``zero_right`` and the same
         three with a wedge, once per angle of ``wedge_angles`` (in that order,
-        each labelled with its angle), then ``abduct_sweep``, ``hold_still``
-        and ``contact`` for each finger and ``free`` movement; under physics
-        ``"v3"`` the test motion ``zero_deep`` of each pair closes it.
+        each labelled with its angle), then ``abduct_sweep``, ``hold_still``,
+        ``contact`` and (from physics ``"v4"``) ``pinch`` for each finger and
+        ``free`` movement; from physics ``"v3"`` the test motion ``zero_deep``
+        of each pair closes it.
 
         Parameters
         ----------
@@ -477,9 +514,35 @@ def _draw_user(rng, physics):
 
 
 def _draw_hand(rng, handedness, physics) -> HandModel:
-    """The user's own hand geometry: the default hand scaled, each link and base a little different."""
+    """The user's own hand geometry: the default hand scaled, each link and base a little different.
+
+    A hand whose thumb cannot touch every fingertip within the static limits (with a few degrees to
+    spare) could not record the protocol; such a draw is replaced by the next one of the same stream.
+    """
     if not (physics.hand_scale_sd or physics.link_length_sd or physics.thumb_base_sd_mm or physics.finger_base_sd_mm):
         return HandModel(handedness=handedness)
+    for _ in range(50):
+        hand = _draw_one_hand(rng, handedness, physics)
+        if _can_touch(hand):
+            return hand
+    raise RuntimeError("no hand drawn by this physics can touch every fingertip with its thumb; "
+                       "lower its geometry spreads (hand_scale_sd, link_length_sd, thumb_base_sd_mm)")
+
+
+def _can_touch(hand, spare_deg=3.0) -> bool:
+    """Whether the thumb tip reaches every fingertip with each joint ``spare_deg`` short of its upper limit."""
+    for finger in FINGERS:
+        names = list(_TOUCH_JOINTS) + [f"{finger}_mpj", f"{finger}_pij"] + (["palm_arch"] if finger in ("ring", "pinky")
+                                                                            else [])
+        bounds = np.array([(DEFAULT_LIMITS[a].low, DEFAULT_LIMITS[a].high - spare_deg) for a in names])
+        _, gap = solve_touch(hand, {}, finger, names, bounds.mean(axis=1)[None], np.ones(len(names)), bounds,
+                             iterations=200)
+        if gap[0] > _TOUCH_MM:
+            return False
+    return True
+
+
+def _draw_one_hand(rng, handedness, physics) -> HandModel:
     scaled = HandModel(handedness=handedness).scaled(1.0 + physics.hand_scale_sd * rng.standard_normal())
     links, bases = {}, {}
     for finger in HAND_FINGERS:
@@ -533,6 +596,8 @@ _TOUCH_JOINTS = ("thumb_rotation", "thumb_abduction", "thumb_mpj", "thumb_ij")
 #: The pose a user's contact starts from before it is made to touch (degrees; a small jitter per repetition).
 _NATURAL_CONTACT = {"thumb_rotation": 45.0, "thumb_abduction": 10.0, "thumb_mpj": 35.0, "thumb_ij": 45.0,
                     **{f"{f}_mpj": 45.0 for f in FINGERS}, **{f"{f}_pij": 55.0 for f in FINGERS}, "palm_arch": 20.0}
+#: A contact frame whose thumb tip is further than this (mm) from the fingertip is solved again with less motion.
+_TOUCH_MM = 0.01
 #: How firmly each joint keeps to the motion while the contact is made: the thumb's flexions give way most.
 _TOUCH_WEIGHTS = {"thumb_mpj": 0.2, "thumb_ij": 0.2, **{f"{f}_pij": 0.5 for f in FINGERS}}
 
@@ -713,9 +778,13 @@ class _Recorder:
 
         context = {a: v for a, v in angles.items() if a not in names}
         preferred = np.array([_NATURAL_CONTACT[a] for a in names]) + rng.normal(0.0, 4.0, len(names))
-        pose, _ = solve_touch(self.sim.hand, {a: v[:1] for a, v in context.items()}, finger, names,
-                              preferred[None], np.ones(len(names)), bounds, follow=dij_follows(dij_offset[:1]),
-                              iterations=100)
+        pose, gap = solve_touch(self.sim.hand, {a: v[:1] for a, v in context.items()}, finger, names,
+                                preferred[None], np.ones(len(names)), bounds, follow=dij_follows(dij_offset[:1]),
+                                iterations=100)
+        if gap[0] > _TOUCH_MM:  # no touching pose near the preferred one: start from a pose of the limits' middle
+            pose, gap = solve_touch(self.sim.hand, {a: v[:1] for a, v in context.items()}, finger, names,
+                                    bounds.mean(axis=1)[None], np.ones(len(names)), bounds,
+                                    follow=dij_follows(dij_offset[:1]), iterations=200)
         tremor = np.stack([angles[a] - user_rest[a] for a in names], axis=1)
         desired = pose + tremor
         weights = np.array([_TOUCH_WEIGHTS.get(a, 1.0) for a in names])
@@ -730,8 +799,18 @@ class _Recorder:
                     desired[:, j] += curl
                 elif a in roll:
                     desired[:, j] += p.pinch_roll_deg * roll[a]
-        solved, _ = solve_touch(self.sim.hand, context, finger, names, desired, weights, bounds,
-                                start=np.repeat(pose, n, axis=0), follow=dij_follows(dij_offset), iterations=80)
+        solved, gap = solve_touch(self.sim.hand, context, finger, names, desired, weights, bounds,
+                                  start=np.repeat(pose, n, axis=0), follow=dij_follows(dij_offset), iterations=80)
+        for _ in range(8):
+            # A frame the solve could not bring to touch asks for half as much motion, until it touches.
+            missed = gap > _TOUCH_MM
+            if not missed.any():
+                break
+            desired[missed] = pose + 0.5 * (desired[missed] - pose)
+            solved[missed], gap[missed] = solve_touch(
+                self.sim.hand, {a: v[missed] for a, v in context.items()}, finger, names, desired[missed],
+                weights, bounds, start=np.repeat(pose, missed.sum(), axis=0),
+                follow=dij_follows(dij_offset[missed]), iterations=80)
         for j, a in enumerate(names):
             angles[a] = solved[:, j]
         dij_follows(dij_offset)(angles)

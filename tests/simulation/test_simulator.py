@@ -13,7 +13,7 @@ from glove_estimators.hand import FINGERS, PAIRS, HandModel, get_layout
 from glove_estimators.recordings import (
     LABEL_COLUMNS, MOTIONS, PAIR_MOTIONS, TRUE_PREFIX, WEDGE_MOTIONS, ZERO_MOTIONS, check_labels, select,
 )
-from glove_estimators.protocol import PROTOCOL, TEST_MOTIONS
+from glove_estimators.protocol import CONTACT_MOTIONS, FINGER_MOTIONS, PROTOCOL, TEST_MOTIONS
 from glove_estimators.simulation import (
     ANGLES, DEFAULT_PHYSICS, PHYSICS, GlovePhysics, GloveSimulator, simulate_session,
 )
@@ -33,11 +33,11 @@ def session():
     return simulate_session("cyberglove_22", seed=0, n_repetitions=2)
 
 
-# The contact poses are solved per repetition and dominate the run time, so the
-# left 18- and 5DT-sensor sessions skip them; the left 22-sensor session has them.
-NO_CONTACT = tuple(m for m in MOTIONS if m not in ("contact",) + TEST_MOTIONS)
-# The motions a "v2" session records: the test motion comes only with physics "v3".
-PROTOCOL_MOTIONS = tuple(m for m in MOTIONS if m not in TEST_MOTIONS)
+# The left 18- and 5DT-sensor sessions skip the contacts and pinches (tests/simulation/test_thumb_physics.py
+# checks them on every layout) and the test motion; the left 22-sensor session has them.
+NO_CONTACT = tuple(m for m in MOTIONS if m not in CONTACT_MOTIONS + TEST_MOTIONS)
+# The motions a default ("v4") session records: the whole protocol, pinches included, and the test motion.
+PROTOCOL_MOTIONS = MOTIONS
 
 
 @pytest.fixture(scope="module")
@@ -137,7 +137,7 @@ def test_motions_pairs_fingers_and_repetitions(session):
     assert y["repetition"].min() >= 0
     assert sorted(set(y["repetition"])) == [0, 1]
     pair_rows = y["motion"].isin(PAIR_MOTIONS)
-    finger_rows = y["motion"].isin(("hold_still", "contact"))
+    finger_rows = y["motion"].isin(FINGER_MOTIONS)
     assert set(y.loc[pair_rows, "pair"]) == set(PAIRS)
     assert (y.loc[~pair_rows, "pair"] == "").all()
     assert set(y.loc[finger_rows, "finger"]) == set(FINGERS)
@@ -148,7 +148,7 @@ def test_motions_pairs_fingers_and_repetitions(session):
         combos = set(zip(part["motion"], part["pair"], strict=True))
         assert {(m, p) for m in PAIR_MOTIONS if m not in TEST_MOTIONS for p in PAIRS} <= combos, rep
         combos = set(zip(part["motion"], part["finger"], strict=True))
-        assert {(m, f) for m in ("hold_still", "contact") for f in FINGERS} <= combos, rep
+        assert {(m, f) for m in FINGER_MOTIONS for f in FINGERS} <= combos, rep
 
 
 def test_at_least_five_repetitions_by_default():
@@ -257,11 +257,11 @@ def test_without_noise_the_counts_are_the_rounded_clipped_response():
     assert X.attrs["simulator"]["physics"] == "custom"
 
 
-def test_physics_v2_is_the_default_and_frozen():
+def test_physics_v4_is_the_default_and_frozen():
     sim = GloveSimulator()
-    assert DEFAULT_PHYSICS == "v2"
-    assert sim.physics is PHYSICS["v2"]
-    assert sim.physics_name == "v2"
+    assert DEFAULT_PHYSICS == "v4"
+    assert sim.physics is PHYSICS["v4"]
+    assert sim.physics_name == "v4"
     assert isinstance(PHYSICS["v2"], GlovePhysics)
     with pytest.raises(TypeError):
         PHYSICS["v3"] = GlovePhysics()
@@ -293,12 +293,15 @@ def test_the_still_finger_flexes_a_little_during_zero_left_and_zero_right(sessio
 @pytest.mark.parametrize("layout", ["cyberglove_18", "cyberglove_22"])
 def test_contact_brings_the_thumb_tip_onto_the_labelled_fingertip(session, small_sessions, layout):
     # The label contract: `contact` is the thumb tip touching one fingertip. The true angles
-    # must make that posture on the hand model (within a fingertip pad, 10 mm).
+    # must make that posture on the user's own hand (within a fingertip pad, 10 mm; physics
+    # "v4" touches within 1 mm, tests/simulation/test_thumb_physics.py).
     if layout == "cyberglove_22":
         _, y = session
+        hand = GloveSimulator("cyberglove_22", seed=0).hand
     else:
-        _, _, y = small_sessions[layout, "right"]
-    distances = HandModel().forward_kinematics(pd.DataFrame(truth(y))).thumb_tip_distances()
+        sim, _, y = small_sessions[layout, "right"]
+        hand = sim.hand
+    distances = hand.forward_kinematics(pd.DataFrame(truth(y))).thumb_tip_distances()
     for k, finger in enumerate(FINGERS):
         rows = select(y, "contact", finger=finger)
         assert np.argmin(np.median(distances[rows], axis=0)) == k, finger
@@ -377,7 +380,7 @@ def test_nominal_flat_is_zero_and_free_movement_is_unknown(session):
     _, y = session
     names = list(get_layout("cyberglove_22").names)
     assert (y.loc[select(y, "flat"), names] == 0.0).all().all()
-    assert y.loc[select(y, ("free", "contact")), names].isna().all().all()
+    assert y.loc[select(y, ("free",) + CONTACT_MOTIONS), names].isna().all().all()
     assert known(y, select(y, "abduct_sweep")) == [f"{f}_mpj" for f in FINGERS]
     for finger in FINGERS:
         rows = select(y, "hold_still", finger=finger)

@@ -21,10 +21,10 @@ def v3_session():
                                                                 include=include)
 
 
-def test_v2_default_is_unchanged_by_the_new_spellings():
-    X0, y0 = simulate_session(seed=2, n_repetitions=1)
-    X1, y1 = simulate_session(seed=2, n_repetitions=1, wedge_angles=(25.0,))
-    X2, y2 = simulate_session(seed=2, n_repetitions=1, wedge_deg=25.0)
+def test_v2_is_unchanged_by_the_new_spellings():
+    X0, y0 = simulate_session(seed=2, n_repetitions=1, physics="v2")
+    X1, y1 = simulate_session(seed=2, n_repetitions=1, wedge_angles=(25.0,), physics="v2")
+    X2, y2 = simulate_session(seed=2, n_repetitions=1, wedge_deg=25.0, physics="v2")
     assert X0.equals(X1) and X0.equals(X2) and y0.equals(y1) and y0.equals(y2)
     assert not y0["motion"].isin(TEST_MOTIONS).any()
     assert X0.attrs["simulator"] == {"physics": "v2", "seed": 2, "wedge_deg": 25.0}
