@@ -19,7 +19,8 @@ SENSORS = ["middle_index_abduction", "ring_middle_abduction", "pinky_ring_abduct
 
 @pytest.fixture(scope="module")
 def session():
-    return simulate_session(seed=0, n_repetitions=1)
+    # The physics the reference fit below was written on (the default then).
+    return simulate_session(seed=0, n_repetitions=1, physics="v2")
 
 
 @pytest.fixture(scope="module")
