@@ -24,6 +24,7 @@ _EXPORTS = {
     "LinearFlexCalibrator": "calibrators",
     "ReadingError": "calibrators",
     "RegressionCalibrator": "calibrators",
+    "ThumbContactCalibrator": "calibrators",
     "comparison_pipelines": "calibrators",
     "make_calibration_pipeline": "calibrators",
     "rezero": "calibrators",

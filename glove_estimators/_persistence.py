@@ -37,6 +37,7 @@ TRUSTED_ESTIMATORS = (
     "glove_estimators.calibrators._linear.LinearAbductionCalibrator",
     "glove_estimators.calibrators._linear.RegressionCalibrator",
     "glove_estimators.calibrators._isosurface.IsosurfaceAbductionCalibrator",
+    "glove_estimators.calibrators._thumb.ThumbContactCalibrator",
 )
 #: A calibrator's ``layout`` parameter may be a layout object: frozen dataclasses of names and numbers.
 TRUSTED_LAYOUT_TYPES = (

@@ -6,10 +6,11 @@ from ._isosurface import IsosurfaceAbductionCalibrator
 from ._linear import LinearAbductionCalibrator, LinearFlexCalibrator, RegressionCalibrator
 from ._pipelines import comparison_pipelines, make_calibration_pipeline
 from ._rezero import rezero
+from ._thumb import ThumbContactCalibrator
 
 __all__ = [
     "BaseCalibrator", "CalibrationError", "CalibrationWarning", "CountRangeWarning", "DEFAULT_CHUNK_ROWS",
     "ReadingError", "transform_in_chunks", "IsosurfaceAbductionCalibrator", "LinearAbductionCalibrator",
     "LinearFlexCalibrator",
-    "RegressionCalibrator", "comparison_pipelines", "make_calibration_pipeline", "rezero",
+    "RegressionCalibrator", "ThumbContactCalibrator", "comparison_pipelines", "make_calibration_pipeline", "rezero",
 ]

@@ -17,8 +17,9 @@ from ..hand._model import DEFAULT_LIMITS
 from ..protocol._labels import LabelError, check_labels, has_labels
 
 #: Stand-ins for a column the layout cannot name (an unnamed array of odd
-#: width): a generic MPJ flex sensor, or a generic abduction sensor.
-GENERIC_SENSOR = {"flex": ("index_mpj", 1), "abduction": ("middle_index_abduction", -1), "all": ("index_mpj", 1)}
+#: width): a generic MPJ flex sensor, a generic abduction sensor, or the thumb's MPJ.
+GENERIC_SENSOR = {"flex": ("index_mpj", 1), "abduction": ("middle_index_abduction", -1), "all": ("index_mpj", 1),
+                  "thumb": ("thumb_mpj", 1)}
 
 
 #: Up to this many rows, the readings are checked in Python floats (a live stream's frames).

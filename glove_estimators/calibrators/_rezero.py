@@ -12,6 +12,7 @@ from ..maths import bilinear_coefficients, lut_lookup
 from .._pipeline import pipeline_steps
 from ._isosurface import IsosurfaceAbductionCalibrator
 from ._linear import _LinearCalibrator
+from ._thumb import ThumbContactCalibrator
 
 
 def rezero(calibration, X_flat, flat_angles=None):
@@ -22,7 +23,11 @@ def rezero(calibration, X_flat, flat_angles=None):
     flat posture reads its flat angles again: for a linear calibrator, the
     line's intercept; for the isosurface, the LUT's domain by the drift of the
     two flex neighbours (the surface's origin is the flat posture) and its
-    values by the abduction sensor's drift.
+    values by the abduction sensor's drift. A
+    :class:`~glove_estimators.ThumbContactCalibrator` keeps its map: it
+    maps the thumb's two-point angles, whose offsets the flex step before it
+    re-zeroes (``flat_angles`` of a thumb sensor are that step's output);
+    it adds no row to ``drift``.
 
     Parameters
     ----------
@@ -67,6 +72,8 @@ def rezero(calibration, X_flat, flat_angles=None):
             rows += _rezero_linear(step, _flat_medians(step, data), flat_angles)
         elif isinstance(step, IsosurfaceAbductionCalibrator):
             rows += _rezero_isosurface(step, _flat_medians(step, data), flat_angles)
+        elif isinstance(step, ThumbContactCalibrator):
+            pass  # its map acts on the thumb angles the step before it re-zeroed; a donning does not change it
         else:
             raise TypeError(f"rezero knows glove_estimators calibrators, not {type(step).__name__}")
         data = step.transform(data)
