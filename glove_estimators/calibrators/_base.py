@@ -200,7 +200,8 @@ class BaseCalibrator(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
                 return X
         else:
             counts = X[:, counted]
-            if (counts.min() >= low and counts.max() <= high  # False for NaN
+            # In Python floats: a float32 array compared with the float64 bounds would overflow casting them.
+            if (float(counts.min()) >= low and float(counts.max()) <= high  # False for NaN
                     and (not len(also_read) or np.isfinite(X[:, also_read].sum()))):
                 return X
         names = getattr(self, "feature_names_in_", None)

@@ -18,11 +18,13 @@ from ..protocol._steps import PROTOCOL, how_to_record
 from ._base import GENERIC_SENSOR, BaseCalibrator, CalibrationError, CalibrationWarning
 
 #: Input columns whose robust span (1%..99% quantiles) over the contact frames stays below this many degrees
-#: did not move; when every thumb column is such, the thumb never moved and ``on_unmoved`` decides.
-MIN_THUMB_SPAN_DEG = 2.0
+#: did not move; when every thumb column is such, the thumb never moved and ``on_unmoved`` decides. A thumb
+#: held still spans its noise, a few counts of about 0.7 degrees each; one touching four fingertips, tens.
+MIN_THUMB_SPAN_DEG = 5.0
 #: A column lying further outside its static constraint than this fraction of the constraint's range (at its
-#: 1% or 99% quantile) is not in degrees: raw counts, or an angle of another convention.
-DEGREES_MARGIN = 0.5
+#: 1% or 99% quantile) is not in degrees: raw counts, or an angle of another convention. A two-point thumb
+#: may overshoot its constraint by most of its range (thumb_mpj reaches 92 of 50 degrees on the simulator).
+DEGREES_MARGIN = 1.0
 #: The prior's unit for a coefficient of A: a change of 0.1 in A costs as much as a 3-degree offset in b.
 COEFFICIENT_SPAN_DEG = 30.0
 #: The prior's unit for the hand scale: a 1% longer hand costs about as much as a 1-degree offset.

@@ -16,10 +16,12 @@ TEST_PARAMS = {
     "LinearAbductionCalibrator": {"sensors": [0]},
     "RegressionCalibrator": {"sensors": [0]},
     "IsosurfaceAbductionCalibrator": {"sensors": [0]},
+    "ThumbContactCalibrator": {"sensors": [0]},
 }
 
 _NEEDS_LABELS = ("needs labelled calibration motions (a label DataFrame with 'motion', nominal angles and, for the "
-                 "isosurface, the zero-abduction trajectories); sklearn's checks pass a random numeric y")
+                 "isosurface, the zero-abduction trajectories, for the thumb the contact and pinch frames with "
+                 "their finger); sklearn's checks pass a random numeric y")
 _CHECKS_THAT_FIT = (
     "check_fit_score_takes_y", "check_estimators_overwrite_params", "check_dont_overwrite_parameters",
     "check_estimators_fit_returns_self", "check_readonly_memmap_input", "check_n_features_in_after_fitting",
@@ -37,6 +39,7 @@ _CHECKS_THAT_FIT = (
 EXPECTED_FAILED_CHECKS = {
     "RegressionCalibrator": dict.fromkeys(_CHECKS_THAT_FIT, _NEEDS_LABELS),
     "IsosurfaceAbductionCalibrator": dict.fromkeys(_CHECKS_THAT_FIT, _NEEDS_LABELS),
+    "ThumbContactCalibrator": dict.fromkeys(_CHECKS_THAT_FIT, _NEEDS_LABELS),
 }
 
 

@@ -38,6 +38,9 @@ OWNS = {
     "LinearAbductionCalibrator": lambda column: column in ABDUCTION,
     "RegressionCalibrator": lambda column: True,
     "IsosurfaceAbductionCalibrator": lambda column: column in ABDUCTION,
+    # The "thumb" owner: it maps the thumb angles a flex step made (its contract tests are in test_thumb.py,
+    # on that step's output, since it refuses raw counts).
+    "ThumbContactCalibrator": lambda column: column.startswith("thumb_"),
 }
 #: The sample-order tolerance of the issue: the fits are order-free up to rounding.
 ORDER_RTOL = 1e-9
