@@ -18,21 +18,13 @@ from glove_estimators.evaluation import RepetitionSplit
 from glove_estimators.hand import DEFAULT_LIMITS, FINGERS
 from glove_estimators.protocol import CONTACT_MOTIONS
 
+from .test_thumb import gap_per_finger
+
 SEEDS = range(6)
 PHYSICS = "v4"
 THUMB = get_layout("cyberglove_22").owned_by("thumb")
 #: The issue's target: at most this many mm of mean gap for every finger, and at most half the two-point's.
 MAX_GAP_MM = 5.0
-
-
-def contact_gaps(hand, angles, y):
-    """Per finger, the mean distance between the virtual thumb tip and fingertip on the contact and pinch frames."""
-    distances = hand.forward_kinematics(angles).thumb_tip_distances()
-    gaps = {}
-    for k, finger in enumerate(FINGERS):
-        rows = (y["motion"].isin(CONTACT_MOTIONS) & (y["finger"] == finger)).to_numpy()
-        gaps[finger] = float(distances[rows, k].mean())
-    return gaps
 
 
 def thumb_rmse(angles, y, rows):
@@ -52,8 +44,8 @@ def held_out(request):
         pipeline = pipelines[name].fit(X.iloc[train], y.iloc[train])
         result[name] = pipeline.transform(X.iloc[test])
         result[f"{name}_pipeline"] = pipeline
-    result["two_point_gaps"] = contact_gaps(HandModel(), result["isosurface"], result["y"])
-    result["thumb_gaps"] = contact_gaps(result["thumb_pipeline"][-1].hand_model(), result["thumb"], result["y"])
+    result["two_point_gaps"] = gap_per_finger(HandModel(), result["isosurface"], result["y"])
+    result["thumb_gaps"] = gap_per_finger(result["thumb_pipeline"][-1].hand_model(), result["thumb"], result["y"])
     rows = result["y"]["motion"].isin(CONTACT_MOTIONS).to_numpy()
     print(f"\nseed {request.param}: gaps two-point {result['two_point_gaps']}, thumb {result['thumb_gaps']}; "
           f"thumb RMSE vs truth on contacts: two-point {thumb_rmse(result['isosurface'], result['y'], rows)}, "
