@@ -29,6 +29,12 @@ DEGREES_MARGIN = 1.0
 COEFFICIENT_SPAN_DEG = 30.0
 #: The prior's unit for the hand scale: a 1% longer hand costs about as much as a 1-degree offset.
 SCALE_PRIOR_DEG = 100.0
+#: In the fit, a contact frame's thumb angle beyond its static constraint costs as a gap of this many mm per
+#: degree, beside the gap its clipped angle leaves (transform clips it): the map closes the contacts within the
+#: constraints where it can, instead of with angles that transform would then clip.
+LIMIT_WEIGHT_MM_PER_DEG = 1.0
+#: At most this many evaluations of the gaps (each with its numerical Jacobian) per fit.
+MAX_ITERATIONS = 100
 #: The range a fitted hand scale may take.
 SCALE_BOUNDS = (0.6, 1.6)
 #: A parameter whose data share (see ``conditioning_``) reaches this the data determined; below it, the prior.
@@ -78,10 +84,12 @@ class ThumbContactCalibrator(BaseCalibrator):
 
     Parameters
     ----------
-    regularization : float, default=0.05
+    regularization : float, default=5e-4
         Strength of the pull towards the identity map, in mm² per squared
         degree of deviation (see above). Larger keeps the two-point thumb
-        where the contacts say little; smaller follows the contacts.
+        where the contacts say little; smaller follows the contacts. The
+        default was chosen on held-out repetitions of simulator seeds
+        100-109 (0.05 and 0.005 left 1-3 mm more gap; 5e-5 no less).
     hand_scale : float or "fit", default=1.0
         The user's hand size relative to the default hand model: every link
         length of the fingers and the thumb times this factor, the palm (the
@@ -101,10 +109,11 @@ class ThumbContactCalibrator(BaseCalibrator):
         (each spans less than :data:`MIN_THUMB_SPAN_DEG` degrees) cannot
         set the map: ``"warn"`` keeps the identity (the two-point thumb)
         with a :class:`CalibrationWarning`, ``"raise"`` refuses the fit.
-    max_frames_per_step : int, optional
+    max_frames_per_step : int or None, default=100
         Use at most this many frames of each recorded contact or pinch
-        step, evenly spaced in time, to speed up a fit on long
-        recordings; all frames by default.
+        step, evenly spaced in time (None: all): a 4-second pinch holds
+        400 similar frames, and 100 of them give the same map within
+        0.05 mm of gap in a fraction of the time.
     sensors : list of str or int, optional
         The thumb columns to map. By default every thumb sensor of the layout.
     layout : str or GloveLayout, default="auto"
@@ -192,8 +201,8 @@ class ThumbContactCalibrator(BaseCalibrator):
         "max_frames_per_step": [Interval(Integral, 1, None, closed="left"), None],
     }
 
-    def __init__(self, regularization=0.05, hand_scale=1.0, handedness="auto", limits=None, on_unmoved="warn",
-                 max_frames_per_step=None, sensors=None, layout="auto"):
+    def __init__(self, regularization=5e-4, hand_scale=1.0, handedness="auto", limits=None, on_unmoved="warn",
+                 max_frames_per_step=100, sensors=None, layout="auto"):
         self.regularization = regularization
         self.hand_scale = hand_scale
         self.handedness = handedness
@@ -285,7 +294,7 @@ class ThumbContactCalibrator(BaseCalibrator):
             if self.on_unmoved == "raise":
                 raise CalibrationError(f"{type(self).__name__}: {reason}")
             self.fallback_ = reason
-        model = _ContactModel(HandModel(handedness=self.handedness_), thumb_angles, x, frames)
+        model = _ContactModel(HandModel(handedness=self.handedness_), thumb_angles, x, frames, self.limits_)
         scale = 1.0 if self.hand_scale == "fit" else float(self.hand_scale)
         if self.fallback_ is None:
             solution = model.solve(self.regularization, scale, fit_scale=self.hand_scale == "fit")
@@ -421,8 +430,8 @@ class _ContactModel:
     so the prior's residuals are ``sqrt(regularization) * q``.
     """
 
-    def __init__(self, hand, thumb_angles, x, frames):
-        self.hand, self.thumb_angles, self.x = hand, thumb_angles, x
+    def __init__(self, hand, thumb_angles, x, frames, limits):
+        self.hand, self.thumb_angles, self.x, self.limits = hand, thumb_angles, x, limits
         self.k = x.shape[1]
         n = len(x)
         pose = hand.forward_kinematics(frames["angles"])
@@ -432,8 +441,11 @@ class _ContactModel:
         self.finger_reach = pose.joints[pick][:, -1] - self.finger_base
         self.thumb_base = pose.joints[0, 0, 0]
 
+    def angles(self, A, b):
+        return self.x @ A.T + b
+
     def thumb_tips(self, A, b, scale):
-        theta = self.x @ A.T + b
+        theta = np.clip(self.angles(A, b), self.limits[:, 0], self.limits[:, 1])  # as transform gives them
         pose = self.hand.forward_kinematics({a: theta[:, i] for i, a in enumerate(self.thumb_angles)})
         return self.thumb_base + scale * (pose.joints[:, 0, -1] - self.thumb_base)
 
@@ -453,7 +465,11 @@ class _ContactModel:
         return A, b, scale
 
     def _data_residuals(self, q, fit_scale, scale):
-        return self.misses(*self._unpack(q, fit_scale, scale)).ravel() / np.sqrt(len(self.x))
+        A, b, scale = self._unpack(q, fit_scale, scale)
+        theta = self.angles(A, b)
+        beyond = np.maximum(theta - self.limits[:, 1], 0.0) + np.maximum(self.limits[:, 0] - theta, 0.0)
+        return np.concatenate([self.misses(A, b, scale).ravel(), LIMIT_WEIGHT_MM_PER_DEG * beyond.ravel()]) / np.sqrt(
+            len(self.x))
 
     def solve(self, regularization, scale, fit_scale):
         n_q = self.k * self.k + self.k + fit_scale
@@ -467,8 +483,9 @@ class _ContactModel:
             low, high = np.full(n_q, -np.inf), np.full(n_q, np.inf)
             low[-1], high[-1] = (SCALE_PRIOR_DEG * np.log(s) for s in SCALE_BOUNDS)
             bounds = (low, high)
+        # The clipping makes the objective piecewise smooth: cap the iterations rather than crawl along a kink.
         fit = least_squares(residuals, np.zeros(n_q), bounds=bounds, method="trf", x_scale=1.0,
-                            ftol=1e-12, xtol=1e-12, gtol=1e-12, max_nfev=200 * n_q)
+                            ftol=1e-10, xtol=1e-10, gtol=1e-10, max_nfev=MAX_ITERATIONS)
         A, b, scale = self._unpack(fit.x, fit_scale, scale)
         return {"A": A, "b": b, "scale": scale, "jacobian": fit.jac[:-n_q]}
 

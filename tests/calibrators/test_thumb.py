@@ -193,7 +193,9 @@ def test_conditioning_names_the_parameters_the_contacts_cannot_separate():
     # share of the data is 1 minus its squared component: 0.2 for the coefficient, 0.8 for the offset.
     X, y, _ = analytic_session(seed=3, constant=15.0)
     assert np.ptp(X["thumb_abduction"]) == 0
-    calib = ThumbContactCalibrator(regularization=TINY).fit(X, y)
+    # Some of these poses leave the static constraints (the reading is forced): no clipping, pure maths.
+    unbounded = {sensor: (-360.0, 360.0) for sensor in THUMB}
+    calib = ThumbContactCalibrator(regularization=TINY, limits=unbounded).fit(X, y)
     conditioning = calib.conditioning_
     share = dict(zip(conditioning["parameters"], conditioning["data_share"], strict=True))
     assert conditioning["rank"] == 16
@@ -219,12 +221,12 @@ def test_regularization_pulls_the_map_towards_the_identity():
 
 def test_transform_clips_to_the_static_constraints_and_passes_the_rest_bit_for_bit():
     X, y, _ = analytic_session()
-    calib = ThumbContactCalibrator(regularization=TINY, limits={"thumb_mpj": (5.0, 40.0)}).fit(X, y)
+    calib = ThumbContactCalibrator(regularization=TINY, limits={"thumb_mpj": (-5.0, 55.0)}).fit(X, y)
     wild = X.copy()
     wild[list(THUMB)] = np.repeat(np.linspace(-200, 300, len(X))[:, None], len(THUMB), axis=1)
     out = pd.DataFrame(calib.transform(wild), columns=X.columns)
     for k, sensor in enumerate(THUMB):
-        low, high = (5.0, 40.0) if sensor == "thumb_mpj" else limit(sensor)
+        low, high = (-5.0, 55.0) if sensor == "thumb_mpj" else limit(sensor)
         assert_array_equal(calib.limits_[k], [low, high])
         assert out[sensor].min() == low and out[sensor].max() == high
     others = [c for c in X.columns if c not in THUMB]
