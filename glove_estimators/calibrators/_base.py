@@ -17,8 +17,9 @@ from ..hand._model import DEFAULT_LIMITS
 from ..protocol._labels import LabelError, check_labels, has_labels
 
 #: Stand-ins for a column the layout cannot name (an unnamed array of odd
-#: width): a generic MPJ flex sensor, or a generic abduction sensor.
-GENERIC_SENSOR = {"flex": ("index_mpj", 1), "abduction": ("middle_index_abduction", -1), "all": ("index_mpj", 1)}
+#: width): a generic MPJ flex sensor, a generic abduction sensor, or the thumb's MPJ.
+GENERIC_SENSOR = {"flex": ("index_mpj", 1), "abduction": ("middle_index_abduction", -1), "all": ("index_mpj", 1),
+                  "thumb": ("thumb_mpj", 1)}
 
 
 #: Up to this many rows, the readings are checked in Python floats (a live stream's frames).
@@ -199,7 +200,8 @@ class BaseCalibrator(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
                 return X
         else:
             counts = X[:, counted]
-            if (counts.min() >= low and counts.max() <= high  # False for NaN
+            # In Python floats: a float32 array compared with the float64 bounds would overflow casting them.
+            if (float(counts.min()) >= low and float(counts.max()) <= high  # False for NaN
                     and (not len(also_read) or np.isfinite(X[:, also_read].sum()))):
                 return X
         names = getattr(self, "feature_names_in_", None)
