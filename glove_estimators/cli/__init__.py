@@ -23,7 +23,9 @@ from ..hand import LAYOUTS
 from ..io import GloveError
 from ..recordings import LabelError, RecordingError
 from ._arguments import host_port, lut_resolutions, positive_number, whole_number
-from ._commands import CommandError, UsageError, check_output_folder, command_apply, command_fit, command_rezero
+from ._commands import (
+    METHODS, CommandError, UsageError, check_output_folder, command_apply, command_fit, command_rezero,
+)
 from ._inspect import command_inspect
 
 #: Errors whose message says all a user needs: printed as they are, without the hint to rerun with --debug.
@@ -67,8 +69,9 @@ def build_parser() -> argparse.ArgumentParser:
         return commands.add_parser(name, parents=[debug], epilog=EPILOG, **kwargs)
 
     demo = add_command("demo", help="run the whole story on the built-in simulated glove",
-                       description="Record the paper's protocol from the emulated glove, compare the linear, "
-                                   "regression and isosurface calibrations by cross-validation, and write a "
+                       description="Record the calibration protocol from the emulated glove, compare the linear, "
+                                   "regression and isosurface calibrations and the thumb calibration by "
+                                   "cross-validation (abduction errors and thumb-finger contact gaps), and write a "
                                    "calibration file and the figures.")
     demo.add_argument("-o", "--output", default="demo-output", help="output folder (default: %(default)s)")
     demo.add_argument("--seed", type=whole_number(0), default=0,
@@ -84,8 +87,10 @@ def build_parser() -> argparse.ArgumentParser:
                                   "cross-validated over its repetitions, and save it (skops).")
     fit.add_argument("recording", help="the recording's .csv (its .json sidecar beside it)")
     fit.add_argument("-o", "--output", default="calibration.skops", help="calibration file (default: %(default)s)")
-    fit.add_argument("--method", default="isosurface", choices=["isosurface", "linear", "regression"],
-                     help="calibration method (default: %(default)s)")
+    fit.add_argument("--method", default="isosurface", choices=METHODS,
+                     help="calibration method: linear (two-point, the vendor's), regression, isosurface (the "
+                          "paper's abduction calibration), or thumb (isosurface, then the thumb fitted on the "
+                          "contact and pinch steps) (default: %(default)s)")
     fit.add_argument("--grid-lut", type=lut_resolutions, metavar="R1,R2,...",
                      help="grid-search the isosurface LUT resolution over these values")
     fit.add_argument("--cv", type=whole_number(2, "cross-validation needs at least 2 folds"), default=5,

@@ -10,19 +10,26 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from sklearn.model_selection import GridSearchCV, cross_val_score
+from sklearn import model_selection
+from sklearn.model_selection import GridSearchCV
 
 from .._persistence import load, save
 from ..calibrators import comparison_pipelines, rezero, transform_in_chunks
 from ..evaluation import RepetitionSplit, get_scorer
 from ..hand._layouts import PAIRS, layout_for_columns
-from ..protocol._labels import TEST_MOTIONS, motion_angles, select
+from ..protocol._labels import CONTACT_MOTIONS, TEST_MOTIONS, motion_angles, select
 from ..recordings import WEDGE_MOTIONS, RecordingError, read_recording
 from .._pipeline import pipeline_steps
 from ._progress import ProgressBar
 
 #: The score the CLI reports and grid-searches on: the paper's headline figure.
 CV_SCORER = "neg_zero_abduction_rmse"
+#: Also reported when the recording holds thumb-finger contacts: the virtual contact gap.
+CV_GAP_SCORER = "neg_contact_gap_mm"
+#: The calibrations ``fit --method`` offers: the ready-made pipelines, the thumb calibration among them.
+METHODS = tuple(comparison_pipelines(include_thumb=True))
+#: The pipeline step whose LUT resolution ``--grid-lut`` searches.
+_ISOSURFACE_STEP = "isosurfaceabductioncalibrator"
 
 
 class CommandError(Exception):
@@ -78,7 +85,7 @@ def fit_calibration(X, y, method="isosurface", lut_resolutions=None, n_splits=5,
     wedges learned, at their one angle) or ``"auto"`` (ours when the recording holds the wedges).
     Returns ``(pipeline, info)`` with the protocol, the CV score and the chosen resolution in ``info``.
     """
-    pipelines = comparison_pipelines()
+    pipelines = comparison_pipelines(include_thumb=True)
     if method not in pipelines:
         raise CommandError(f"unknown method {method!r}; choose one of {', '.join(pipelines)}")
     pipeline = pipelines[method]
@@ -90,24 +97,34 @@ def fit_calibration(X, y, method="isosurface", lut_resolutions=None, n_splits=5,
     cv = RepetitionSplit(n_splits=min(n_splits, n_reps), learned_wedge_deg=learned) if n_reps >= 2 else None
     scorer = get_scorer(CV_SCORER)
     if lut_resolutions:
-        if method != "isosurface":
-            raise UsageError("--grid-lut searches the isosurface LUT resolution; use it with --method isosurface")
+        if _ISOSURFACE_STEP not in pipeline.named_steps:
+            with_lut = [name for name, pipe in pipelines.items() if _ISOSURFACE_STEP in pipe.named_steps]
+            raise UsageError(f"--grid-lut searches the isosurface LUT resolution; use it with --method "
+                             f"{' or '.join(with_lut)}")
         if cv is None:
             raise CommandError(f"a grid search needs at least 2 repetitions in the recording, which has {n_reps}; "
                                f"record more (glove-calibrate record --repetitions 5)")
         log(f"grid search over lut_resolution {list(lut_resolutions)} with {cv.n_splits}-fold CV ...")
-        search = GridSearchCV(pipeline, {"isosurfaceabductioncalibrator__lut_resolution": list(lut_resolutions)},
+        search = GridSearchCV(pipeline, {f"{_ISOSURFACE_STEP}__lut_resolution": list(lut_resolutions)},
                               scoring=scorer, cv=cv, n_jobs=n_jobs, refit=False)
         search.fit(X, y)
-        best = search.best_params_["isosurfaceabductioncalibrator__lut_resolution"]
-        pipeline.set_params(isosurfaceabductioncalibrator__lut_resolution=best)
+        best = search.best_params_[f"{_ISOSURFACE_STEP}__lut_resolution"]
+        pipeline.set_params(**{f"{_ISOSURFACE_STEP}__lut_resolution": best})
         info["grid"] = {str(r): float(s) for r, s in zip(lut_resolutions, search.cv_results_["mean_test_score"],
                                                          strict=True)}
         info["lut_resolution"] = int(best)
     if cv is not None and cross_validate:
         log(f"cross-validating {method} over {cv.n_splits} folds of repetitions ...")
-        scores = cross_val_score(pipeline, X, y, cv=cv, scoring=scorer, n_jobs=n_jobs)
-        info.update(cv_score=float(np.mean(scores)), cv_scorer=CV_SCORER, cv_folds=int(cv.n_splits))
+        scoring = {CV_SCORER: scorer}
+        if select(y, CONTACT_MOTIONS).any():
+            scoring[CV_GAP_SCORER] = get_scorer(CV_GAP_SCORER)
+        # error_score='raise': a fold the calibration refuses fails with the calibrator's own message.
+        scores = model_selection.cross_validate(pipeline, X, y, cv=cv, scoring=scoring, n_jobs=n_jobs,
+                                                error_score="raise")
+        info.update(cv_score=float(np.mean(scores[f"test_{CV_SCORER}"])), cv_scorer=CV_SCORER,
+                    cv_folds=int(cv.n_splits))
+        if CV_GAP_SCORER in scoring:
+            info["cv_contact_gap_mm"] = -float(np.nanmean(scores[f"test_{CV_GAP_SCORER}"]))
     train = training_rows(y, learned)
     log(f"fitting {method} ({protocol} protocol) on {int(train.sum())} samples ...")
     pipeline.fit(X[train], y[train])
@@ -129,6 +146,9 @@ def command_fit(args):
     print(f"calibration written to {path}")
     if "cv_score" in info:
         print(f"cross-validated zero-abduction RMSE: {-info['cv_score']:.2f} deg")
+        if "cv_contact_gap_mm" in info:
+            print(f"cross-validated contact gap (thumb tip to fingertip on the held-out contact and pinch frames): "
+                  f"{info['cv_contact_gap_mm']:.1f} mm")
     else:
         print("not cross-validated: the recording has a single repetition; record at least 2 to measure the fit")
     if "grid" in info:

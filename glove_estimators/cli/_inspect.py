@@ -99,12 +99,19 @@ def describe_calibration(path):
         if hasattr(step, "luts_"):
             lines.append(f"  LUT size:      {step.luts_.shape[1]} x {step.luts_.shape[2]} per sensor")
             lines.append(f"  gains (deg/count): {', '.join(f'{g:.3f}' for g in step.gains_)}")
+        if hasattr(step, "contact_gaps_"):
+            gaps = ", ".join(f"{finger} {gap['two_point']:.1f} -> {gap['fitted']:.1f}"
+                             for finger, gap in step.contact_gaps_.items())
+            lines.append(f"  contact gaps on the training contacts (mm, two-point -> fitted): {gaps or 'none'}")
+            lines.append(f"  hand scale:    {step.hand_scale_:.3f}")
     score = info.get("cv_score")
     measured = "not measured" if score is None else f"{score:.3f} ({info.get('cv_scorer')}, greater is better)"
     lines += [_field("fitted at", info.get("fitted_at", info.get("saved_at"))),
               _field("versions", f"glove_estimators {info.get('library_version')}, "
                                  f"scikit-learn {info.get('sklearn_version')}"),
               _field("CV score", measured)]
+    if info.get("cv_contact_gap_mm") is not None:
+        lines.append(_field("CV contact gap", f"{info['cv_contact_gap_mm']:.1f} mm (held-out contact and pinch frames)"))
     return lines
 
 
