@@ -18,6 +18,7 @@ EXPECTED_FIGURES = {
     "plot_regression_fit.py": {"regression_fit_middle_index_abduction.png", "regression_fit_index_mpj.png"},
     "plot_visual_fidelity.py": {"visual_fidelity_hands.png"},
     "plot_grid_search.py": {"grid_search_lut_resolution.png"},
+    "plot_thumb_contacts.py": {"thumb_contact_gaps.png", "thumb_contacts.png"},
 }
 
 
