@@ -18,6 +18,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 from scipy.optimize import least_squares
 from sklearn.base import clone
 
+from glove_estimators.evaluation import contact_gaps, pooled_mean_gap
 from glove_estimators import (
     CalibrationError, HandModel, LabelError, LinearFlexCalibrator, LiveCalibrator, ThumbContactCalibrator,
     comparison_pipelines, get_layout, load, rezero, save, simulate_session,
@@ -132,12 +133,8 @@ def _with_constant_abduction_reading(hand, finger, pose, reading):
 
 def gap_per_finger(hand, angles, y):
     """The mean distance between the thumb tip and the labelled fingertip on the contact and pinch frames."""
-    distances = hand.forward_kinematics(angles).thumb_tip_distances()
-    gaps = {}
-    for k, finger in enumerate(FINGERS):
-        rows = (y["motion"].isin(CONTACT_MOTIONS) & (y["finger"] == finger)).to_numpy()
-        gaps[finger] = float(distances[rows, k].mean())
-    return gaps
+    table = contact_gaps(angles, y, hand)
+    return {finger: pooled_mean_gap(table[table["finger"] == finger]) for finger in FINGERS}
 
 
 # -- the maths ------------------------------------------------------------------------------

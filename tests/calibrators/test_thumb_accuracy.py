@@ -14,7 +14,7 @@ import pytest
 from numpy.testing import assert_array_equal
 
 from glove_estimators import HandModel, comparison_pipelines, get_layout, simulate_session
-from glove_estimators.evaluation import RepetitionSplit
+from glove_estimators.evaluation import RepetitionSplit, fitted_hand
 from glove_estimators.hand import DEFAULT_LIMITS, FINGERS
 from glove_estimators.protocol import CONTACT_MOTIONS
 
@@ -47,8 +47,13 @@ def held_out(request):
         pipeline = pipelines[name].fit(X.iloc[train], y.iloc[train])
         result[name] = pipeline.transform(X.iloc[test])
         result[f"{name}_pipeline"] = pipeline
-    result["two_point_gaps"] = gap_per_finger(HandModel(), result["isosurface"], result["y"])
-    result["thumb_gaps"] = gap_per_finger(result["thumb_pipeline"][-1].hand_model(), result["thumb"], result["y"])
+    hands = {name: fitted_hand(result[f"{name}_pipeline"], X.attrs["handedness"]) for name in ("isosurface", "thumb")}
+    assert hands["isosurface"] == HandModel()  # no step of the baseline fits a hand
+    result["two_point_gaps"] = gap_per_finger(hands["isosurface"], result["isosurface"], result["y"])
+    result["thumb_gaps"] = gap_per_finger(hands["thumb"], result["thumb"], result["y"])
+    # For the record, not bounded: the thumb pipeline's angles in the default hand, without its fitted link scale.
+    print(f"\nseed {request.param}: thumb pipeline gaps in the default hand "
+          f"{gap_per_finger(HandModel(), result['thumb'], result['y'])}")
     rows = result["y"]["motion"].isin(CONTACT_MOTIONS).to_numpy()
     print(f"\nseed {request.param}: gaps two-point {result['two_point_gaps']}, thumb {result['thumb_gaps']}; "
           f"thumb RMSE vs truth on contacts: two-point {thumb_rmse(result['isosurface'], result['y'], rows)}, "
