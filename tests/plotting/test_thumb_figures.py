@@ -17,7 +17,8 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 @pytest.fixture(scope="module")
 def session():
-    X, y = simulate_session(seed=2, n_repetitions=2)
+    # Physics v2 records no pinch steps: the refusal and "no frames" cases below need a session without them.
+    X, y = simulate_session(seed=2, n_repetitions=2, physics="v2")
     pipelines = {name: pipe for name, pipe in comparison_pipelines().items() if name in ("linear", "regression")}
     train, test = next(RepetitionSplit(2).split(X, y))
     fitted = {name: pipe.fit(X.iloc[train], y.iloc[train]) for name, pipe in pipelines.items()}
