@@ -36,7 +36,7 @@ two_point = {"two-point thumb": pipelines["isosurface"], "thumb calibration": pi
 # repetition and measures the gap on the other, each in the hand it fitted.
 
 _, gaps = compare(two_point, X, y, cv=RepetitionSplit(n_splits=2), return_contact_gaps=True)
-table = gaps.groupby(["finger", "method"], sort=False)[["mean_gap_mm", "n"]].apply(pooled_mean_gap)
+table = pooled_mean_gap(gaps, by=["finger", "method"])
 print("Mean contact gap on held-out contact and pinch frames, mm:")
 print(table.unstack("method").round(1).to_string())
 save_figure(plot_contact_gaps(gaps), FIGURES / "thumb_contact_gaps.png")

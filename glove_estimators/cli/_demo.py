@@ -33,7 +33,7 @@ def summary_table(table: pd.DataFrame) -> pd.DataFrame:
 
 def gap_summary(gaps: pd.DataFrame) -> pd.DataFrame:
     """The mean contact gap (mm) per finger and method, pooled over folds and the contact and pinch frames."""
-    pooled = gaps.groupby(["finger", "method"], sort=False)[["mean_gap_mm", "n"]].apply(pooled_mean_gap)
+    pooled = pooled_mean_gap(gaps, by=["finger", "method"])
     return pooled.unstack("method").round(1)
 
 

@@ -227,7 +227,7 @@ def compare(pipelines: dict, X: pd.DataFrame, y: pd.DataFrame, cv=None, n_jobs=N
     ...                       return_contact_gaps=True)
     >>> gaps.columns.tolist()
     ['method', 'fold', 'finger', 'motion', 'mean_gap_mm', 'median_gap_mm', 'max_gap_mm', 'n']
-    >>> per_finger = gaps.groupby(["method", "finger"])[["mean_gap_mm", "n"]].apply(pooled_mean_gap)
+    >>> per_finger = pooled_mean_gap(gaps, by=["method", "finger"])
     >>> bool(per_finger.loc["linear"].gt(5.0).all())  # the two-point thumb leaves every contact open
     True
     """

@@ -210,16 +210,25 @@ def gap_statistics(gaps) -> dict:
             "max_gap_mm": float(np.max(gaps)), "n": int(len(gaps))}
 
 
-def pooled_mean_gap(table: pd.DataFrame) -> float:
+def pooled_mean_gap(table: pd.DataFrame, by=None):
     """The mean gap of all the frames behind rows of ``mean_gap_mm`` and ``n`` (NaN when they hold none).
+
+    With ``by`` (a column name or a list of them, such as ``["finger", "method"]``), the same per group of
+    rows, as a Series indexed by the groups in their order of first appearance.
 
     Examples
     --------
     >>> import pandas as pd
     >>> from glove_estimators.evaluation import pooled_mean_gap
-    >>> pooled_mean_gap(pd.DataFrame({"mean_gap_mm": [2.0, 5.0, float("nan")], "n": [3, 1, 0]}))
+    >>> table = pd.DataFrame({"finger": ["index", "index", "ring"], "mean_gap_mm": [2.0, 5.0, float("nan")],
+    ...                       "n": [3, 1, 0]})
+    >>> pooled_mean_gap(table)
     2.75
+    >>> pooled_mean_gap(table, by="finger").to_dict()
+    {'index': 2.75, 'ring': nan}
     """
+    if by is not None:
+        return table.groupby(by, sort=False)[["mean_gap_mm", "n"]].apply(pooled_mean_gap)
     n = table["n"].to_numpy(dtype=float)
     if not n.sum():
         return np.nan

@@ -793,7 +793,7 @@ def plot_contact_gaps(table, *, motion=None, figsize=(6.5, 3.8)):
             raise ValueError(f"the table holds no {motion!r} rows; pass motion='contact', 'pinch' or None")
     methods = list(dict.fromkeys(table["method"]))
     fingers = [f for f in FINGERS if f in set(table["finger"])]
-    pooled = table.groupby(["method", "finger"], sort=False)[["mean_gap_mm", "n"]].apply(pooled_mean_gap)
+    pooled = pooled_mean_gap(table, by=["method", "finger"])
 
     fig = _new_figure(figsize)
     ax = fig.subplots()
