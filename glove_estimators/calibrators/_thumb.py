@@ -12,7 +12,7 @@ from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
 from ..hand._layouts import FINGERS, GloveLayout
-from ..hand._model import DEFAULT_LINK_LENGTHS, DEFAULT_LIMITS, HAND_FINGERS, HandModel
+from ..hand._model import DEFAULT_LIMITS, HandModel
 from ..protocol._labels import CONTACT_MOTIONS, LabelError, motion_groups, select
 from ..protocol._steps import PROTOCOL, how_to_record
 from ._base import GENERIC_SENSOR, BaseCalibrator, CalibrationError, CalibrationWarning
@@ -369,13 +369,7 @@ class ThumbContactCalibrator(BaseCalibrator):
         HandModel
         """
         check_is_fitted(self)
-        return _hand(handedness or self.handedness_, self.hand_scale_)
-
-
-def _hand(handedness, scale):
-    """The default hand of ``handedness`` with every link ``scale`` times as long, the palm unchanged."""
-    links = {f: tuple(round(float(v) * scale, 10) for v in DEFAULT_LINK_LENGTHS[f]) for f in HAND_FINGERS}
-    return HandModel(handedness=handedness, link_lengths=links)
+        return HandModel(handedness=handedness or self.handedness_).scaled(self.hand_scale_, palm=False)
 
 
 def _contact_steps_text():

@@ -167,11 +167,14 @@ class HandModel:
             raise KeyError(f"no static constraint for {name!r}; known: {', '.join(DEFAULT_LIMITS)}") from None
         return lim.low, lim.high
 
-    def scaled(self, factor: float) -> HandModel:
+    def scaled(self, factor: float, palm: bool = True) -> HandModel:
         """The same hand ``factor`` times as large: every link length and finger-base position scaled.
 
-        The angles, limits and handedness stay; a per-user hand size is one
-        such factor (see :class:`~glove_estimators.ThumbContactCalibrator`).
+        The angles, limits and handedness stay. With ``palm=False`` only the
+        links of the fingers and the thumb grow and the finger bases stay
+        where they are: the link scale that
+        :class:`~glove_estimators.ThumbContactCalibrator` can fit (a uniform
+        scale of the whole hand changes no contact).
 
         Examples
         --------
@@ -183,6 +186,8 @@ class HandModel:
         if not (np.isfinite(factor) and factor > 0):
             raise ValueError(f"a hand's scale factor must be a positive number, got {factor!r}")
         links = {f: tuple(round(float(v) * factor, 10) for v in self._links(f)) for f in HAND_FINGERS}
+        if not palm:
+            return replace(self, link_lengths=links)
         bases = {}
         for f in HAND_FINGERS:
             position, yaw = self.finger_bases.get(f, DEFAULT_FINGER_BASES[f])

@@ -304,3 +304,12 @@ def test_a_scaled_hand_is_the_same_hand_factor_times_as_large(factor):
         assert hand.scaled(factor).handedness == handedness
     with pytest.raises(ValueError, match="positive"):
         HandModel().scaled(0.0)
+
+
+def test_a_hand_scaled_without_its_palm_keeps_the_finger_bases_and_grows_each_chain_from_them():
+    angles = {"thumb_rotation": [40.0], "thumb_mpj": [20.0], "index_mpj": [30.0], "ring_pij": [50.0]}
+    joints = HandModel().forward_kinematics(angles).joints
+    scaled = HandModel().scaled(1.2, palm=False).forward_kinematics(angles).joints
+    bases = joints[:, :, :1]
+    assert_allclose(scaled[:, :, :1], bases, atol=1e-12)
+    assert_allclose(scaled - bases, 1.2 * (joints - bases), atol=1e-9)
