@@ -169,6 +169,10 @@ def check_labels(y, n_samples: int | None = None) -> pd.DataFrame:
 
 def label_text(column: pd.Series) -> pd.Series:
     """A label column as strings, a missing value as ``""`` (also in a categorical column without that category)."""
+    if isinstance(column.dtype, pd.StringDtype):
+        # Already text (what the recorders, readers and simulator write): only the missing values to fill. The
+        # general path below rebuilds every string, 100x slower, and select() runs it thousands of times per fit.
+        return column.fillna("").astype(str)
     return column.astype(object).fillna("").astype(str)
 
 
