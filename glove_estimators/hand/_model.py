@@ -278,28 +278,52 @@ class HandModel:
         -------
         HandPose
         """
-        columns, n = angle_columns(angles)
-
-        def angle(name):
-            return np.deg2rad(np.broadcast_to(columns.get(name, 0.0), (n,)))
-
+        angle, n = self._angles(angles)
         joints = np.empty((n, 5, 4, 3))
         joints[:, 0] = self._thumb_chain(angle)
-        arch = angle("palm_arch")
-        spread_im, spread_mr, spread_rp = (angle(a) for a in (
-            "middle_index_abduction", "ring_middle_abduction", "pinky_ring_abduction"))
-        abduction = {"index": spread_im, "middle": np.zeros(n), "ring": -spread_mr, "pinky": -(spread_mr + spread_rp)}
-        # The palm arch curls the ulnar side of the palm: the pinky base rolls by the whole angle, the ring by half.
-        roll = {"index": np.zeros(n), "middle": np.zeros(n), "ring": arch / 2, "pinky": arch}
         for k, finger in enumerate(FINGERS, start=1):
-            pij = angle(f"{finger}_pij")
-            dij = angle(f"{finger}_dij") if f"{finger}_dij" in columns else DIJ_PER_PIJ * pij
-            flex = np.cumsum(np.stack([angle(f"{finger}_mpj"), pij, dij], axis=1), axis=1)
-            base, yaw0 = self._base(finger)
-            joints[:, k] = _planar_chain(base, yaw0 + abduction[finger], roll[finger], flex, self._links(finger))
+            joints[:, k] = self._finger_chain(finger, angle, n)
         if self.handedness == "left":
             joints[..., 1] *= -1.0
         return HandPose(joints)
+
+    def thumb_tip_gap(self, angles, finger: str) -> np.ndarray:
+        """The vector from the tip of ``finger`` to the thumb tip, mm, shape (n, 3): the same numbers as
+        :meth:`forward_kinematics` gives, from the two chains alone (the touch solver's inner loop)."""
+        angle, n = self._angles(angles)
+        gap = self._thumb_chain(angle)[:, -1] - self._finger_chain(finger, angle, n)[:, -1]
+        if self.handedness == "left":
+            gap[:, 1] *= -1.0
+        return gap
+
+    def _angles(self, angles):
+        """``angle(name)`` in radians for every frame (0 where missing; a missing DIJ follows its PIJ), and the
+        number of frames."""
+        columns, n = angle_columns(angles)
+
+        def angle(name):
+            if name.endswith("_dij") and name not in columns:
+                return DIJ_PER_PIJ * angle(name[:-4] + "_pij")
+            return np.deg2rad(np.broadcast_to(columns.get(name, 0.0), (n,)))
+
+        return angle, n
+
+    def _finger_chain(self, finger, angle, n):
+        """The finger's MCP, PIP, DIP and tip, shape (n, 4, 3)."""
+        if finger == "index":
+            abduction = angle("middle_index_abduction")
+        elif finger == "middle":
+            abduction = np.zeros(n)
+        elif finger == "ring":
+            abduction = -angle("ring_middle_abduction")
+        else:
+            abduction = -(angle("ring_middle_abduction") + angle("pinky_ring_abduction"))
+        # The palm arch curls the ulnar side of the palm: the pinky base rolls by the whole angle, the ring by half.
+        roll = {"ring": angle("palm_arch") / 2, "pinky": angle("palm_arch")}.get(finger, np.zeros(n))
+        flex = np.cumsum(np.stack([angle(f"{finger}_mpj"), angle(f"{finger}_pij"), angle(f"{finger}_dij")], axis=1),
+                         axis=1)
+        base, yaw0 = self._base(finger)
+        return _planar_chain(base, yaw0 + abduction, roll, flex, self._links(finger))
 
     def _thumb_chain(self, angle):
         base, yaw0 = self._base("thumb")

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..hand._layouts import FINGERS
 from ..hand._model import HandModel
 
 #: The thumb's joints a touching contact solves, with the finger's MPJ and PIJ (and the palm arch for ring and pinky).
@@ -29,15 +28,9 @@ _MAX_STEP_DEG = 6.0
 
 
 def thumb_tip_gap(hand: HandModel, angles: dict, finger: str) -> np.ndarray:
-    """The vector from the fingertip of ``finger`` to the thumb tip, in mm, shape (n, 3).
-
-    A hand that can compute it without its other fingers (the foreign hand) does so.
-    """
-    own = getattr(hand, "thumb_tip_gap", None)
-    if own is not None:
-        return own(angles, finger)
-    tips = hand.forward_kinematics(angles).fingertips
-    return tips[:, 0] - tips[:, 1 + FINGERS.index(finger)]
+    """The vector from the fingertip of ``finger`` to the thumb tip, in mm, shape (n, 3), from the two chains alone
+    (the default hand and the foreign hand each compute it without their other fingers)."""
+    return hand.thumb_tip_gap(angles, finger)
 
 
 def solve_touch(hand: HandModel, angles: dict, finger: str, names, desired, weights, bounds, start=None,

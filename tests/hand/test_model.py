@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
-from numpy.testing import assert_allclose
+from numpy.testing import assert_allclose, assert_array_equal
 
 from glove_estimators.hand import (
     CYBERGLOVE_22, DEFAULT_FINGER_BASES, DEFAULT_LIMITS, DEFAULT_LINK_LENGTHS, DIJ_PER_PIJ, HAND_FINGERS,
@@ -313,3 +313,17 @@ def test_a_hand_scaled_without_its_palm_keeps_the_finger_bases_and_grows_each_ch
     bases = joints[:, :, :1]
     assert_allclose(scaled[:, :, :1], bases, atol=1e-12)
     assert_allclose(scaled - bases, 1.2 * (joints - bases), atol=1e-9)
+
+
+@pytest.mark.parametrize("handedness", ["right", "left"])
+@pytest.mark.parametrize("with_dij", [True, False])
+def test_the_thumb_tip_gap_is_forward_kinematics_to_the_bit(handedness, with_dij):
+    # The touch solver's inner loop computes two chains instead of five; the simulator's sessions are pinned by
+    # digest, so the numbers must be the full model's exactly.
+    rng = np.random.default_rng(7)
+    names = [n for n in CYBERGLOVE_22.names if with_dij or not n.endswith("_dij")]
+    angles = {n: rng.uniform(-20.0, 80.0, 500) for n in names}
+    hand = HandModel(handedness=handedness)
+    tips = hand.forward_kinematics(angles).fingertips
+    for k, finger in enumerate(FINGERS, start=1):
+        assert_array_equal(hand.thumb_tip_gap(angles, finger), tips[:, 0] - tips[:, k])
