@@ -11,7 +11,9 @@ from sklearn.utils._param_validation import Interval, StrOptions
 
 from ..hand._layouts import CYBERGLOVE_DEFAULT_GAIN
 from ..maths import lookup_backend
-from ..protocol._labels import TEST_MOTIONS, WEDGE_MOTIONS, motion_groups, nominal_angles, select
+from ..protocol._labels import (
+    TEST_MOTIONS, WEDGE_MOTIONS, motion_groups, nominal_angles, select, with_categorical_labels,
+)
 from ..protocol._steps import (
     SPLIT_BY_REPETITION, how_to_move, how_to_record, motions_used_by, steps_that_move,
 )
@@ -228,7 +230,22 @@ class _TwoPointCalibrator(_LinearCalibrator):
             labels its second point (``thumb_out``, ``thumb_across``,
             ``wrist_down``, ``wrist_sideways``), with the steps to record.
         """
+        try:
+            return self._fit_two_points(X, y)
+        finally:
+            self.__dict__.pop("_rows_selected", None)
+
+    def _select(self, labels, motion, pair=None):
+        """``select(labels, motion, pair=pair)``, found once per fit: every sensor asks for the same rows."""
+        memo = self.__dict__.setdefault("_rows_selected", {})
+        key = (id(labels), motion if isinstance(motion, str) else tuple(motion), pair)
+        if key not in memo:
+            memo[key] = select(labels, motion, pair=pair)
+        return memo[key]
+
+    def _fit_two_points(self, X, y):
         X, labels, owned = self._validate_fit_data(X, y)
+        labels = None if labels is None else with_categorical_labels(labels)  # selected per sensor and posture
         if X.shape[0] < 2:
             raise ValueError(f"{type(self).__name__} needs more than 1 sample to find two points, got 1 sample")
         if labels is not None:
@@ -265,9 +282,10 @@ class _TwoPointCalibrator(_LinearCalibrator):
     def _labelled_points(self, col, values, labels, layout):
         """The (reading, angle) points of the postures with the lowest and highest nominal angle, or None."""
         found = []
+        angles = nominal_angles(labels, col.sensor or col.column)
         for posture in motions_used_by(type(self).__name__):
-            mask = select(labels, posture)
-            nominal = nominal_angles(labels, col.sensor or col.column)[mask]
+            mask = self._select(labels, posture)
+            nominal = angles[mask]
             known = np.isfinite(nominal)
             if known.any():
                 rows = np.flatnonzero(mask)[known]
@@ -520,7 +538,7 @@ class LinearAbductionCalibrator(_TwoPointCalibrator):
         return X, labels, owned
 
     def _labelled_points(self, col, values, labels, layout):
-        spread = nominal_angles(labels, col.sensor or col.column)[select(labels, "spread")]
+        spread = nominal_angles(labels, col.sensor or col.column)[self._select(labels, "spread")]
         measured = bool(np.isfinite(spread).any() and np.nanmedian(np.abs(spread)) >= 1.0)
         if self.second_point == "spread" or (self.second_point == "auto" and measured):
             return super()._labelled_points(col, values, labels, layout)
@@ -531,7 +549,7 @@ class LinearAbductionCalibrator(_TwoPointCalibrator):
                 f"angle; record {how_to_record('wedge_both', layout[col.sensor].pair if col.sensor else '')}")
         if wedge is None:
             return super()._labelled_points(col, values, labels, layout)
-        flat = select(labels, "flat")
+        flat = self._select(labels, "flat")
         if not flat.any():
             return None
         angle = nominal_angles(labels, col.sensor or col.column)[flat]
@@ -547,7 +565,7 @@ class LinearAbductionCalibrator(_TwoPointCalibrator):
         if col.sensor is None or layout is None or layout[col.sensor].pair is None:
             return None
         pair = layout[col.sensor].pair
-        mask = select(labels, WEDGE_MOTIONS, pair=pair)
+        mask = self._select(labels, WEDGE_MOTIONS, pair=pair).copy()
         angles = nominal_angles(labels, col.sensor)
         mask &= np.isfinite(angles)
         if not mask.any():
@@ -558,7 +576,7 @@ class LinearAbductionCalibrator(_TwoPointCalibrator):
             flex = np.column_stack([self._readings[:, names.index(n)] for n in layout[col.sensor].neighbours])
         except ValueError:
             return None
-        flat = select(labels, "flat")
+        flat = self._select(labels, "flat")
         rest = np.median(flex[flat], axis=0) if flat.any() else np.min(flex[mask], axis=0)
         # The wedge frames nearest the flat flexion: the fingers straight, the wedge between them.
         distance = np.abs(flex[mask] - rest).max(axis=1)

@@ -15,6 +15,7 @@ from sklearn.pipeline import Pipeline
 from ..hand._layouts import PAIR_SENSORS, PAIRS
 from ..protocol._labels import (
     PAIR_MOTIONS, TEST_MOTIONS, WEDGE_MOTIONS, check_labels, motion_angles, require_labels, select,
+    with_categorical_labels,
 )
 from ..protocol._steps import needed_motions
 from ._scoring import (
@@ -243,16 +244,16 @@ def _fit_and_score(members, pipeline, X, y, train, test, fold, protocol="paper",
     fitted part."""
     y_train = y.iloc[train] if protocol == "paper" else without_measured_spread(y.iloc[train])
     fitted = clone(pipeline).fit(X.iloc[train], y_train)
-    y_test = y.iloc[test]
+    y_test = with_categorical_labels(y.iloc[test])  # the same labels, selected many times below
+    # The rows of each (pair, motion, angle) are the same for every member: found once.
+    nominal = motion_angles(y_test)
+    groups = [((pair, motion, angle), mask) for pair in PAIRS for motion in PAIR_MOTIONS
+              for angle, mask in angle_masks(y_test, select(y_test, motion, pair=pair), nominal)]
     results = []
     for name, n_steps in members:
         part = fitted if n_steps is None else fitted[:n_steps]
         angles = calibrated_frame(part, X.iloc[test])
-        errors = {}
-        for pair in PAIRS:
-            for motion in PAIR_MOTIONS:
-                for angle, mask in angle_masks(y_test, select(y_test, motion, pair=pair)):
-                    errors[(pair, motion, angle)] = signed_abduction_error(angles, y_test, pair, mask)
+        errors = {key: signed_abduction_error(angles, y_test, key[0], mask) for key, mask in groups}
         gap_table = None
         if gaps:
             hand = fitted_hand(part, recording_handedness(y_test, X))

@@ -68,15 +68,16 @@ def abduction_errors(angles: pd.DataFrame, y: pd.DataFrame, motions=ZERO_MOTIONS
     return pd.DataFrame(rows, columns=["pair", "motion", "angle", "rmse", "max_error", "std", "n"])
 
 
-def angle_masks(y: pd.DataFrame, mask: np.ndarray) -> list[tuple[float, np.ndarray]]:
-    """``mask`` split by the rows' nominal motion angle (:func:`~glove_estimators.protocol.motion_angles`).
+def angle_masks(y: pd.DataFrame, mask: np.ndarray, angles=None) -> list[tuple[float, np.ndarray]]:
+    """``mask`` split by the rows' nominal motion angle (:func:`~glove_estimators.protocol.motion_angles`, or
+    ``angles`` when the caller has them already).
 
     An unknown angle is one group, NaN; an empty ``mask`` gives no group.
     """
     require_labels(y, ("pair",), "angle_masks")
     if not mask.any():
         return []
-    angles = motion_angles(y)
+    angles = motion_angles(y) if angles is None else angles
     unknown = mask & np.isnan(angles)
     out = [(float(a), mask & (angles == a)) for a in np.unique(angles[mask & ~unknown])]
     return out + ([(np.nan, unknown)] if unknown.any() else [])

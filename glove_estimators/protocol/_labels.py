@@ -173,6 +173,9 @@ def label_text(column: pd.Series) -> pd.Series:
         # Already text (what the recorders, readers and simulator write): only the missing values to fill. The
         # general path below rebuilds every string, 100x slower, and select() runs it thousands of times per fit.
         return column.fillna("").astype(str)
+    if isinstance(column.dtype, pd.CategoricalDtype):  # each category's text once, then taken by code
+        text = np.append(label_text(pd.Series(column.cat.categories)).to_numpy(dtype=object), "")
+        return pd.Series(text[column.cat.codes.to_numpy()], index=column.index, dtype=str, name=column.name)
     return column.astype(object).fillna("").astype(str)
 
 
@@ -288,8 +291,24 @@ def select(y: pd.DataFrame, motion=None, pair=None, finger=None) -> np.ndarray:
         if value is None:
             continue
         values = (value,) if isinstance(value, str) else tuple(value)
-        mask &= label_text(y[column]).isin(values).to_numpy()
+        mask &= _matches(y[column], values)
     return mask
+
+
+def with_categorical_labels(y: pd.DataFrame) -> pd.DataFrame:
+    """``y`` with its motion, pair and finger columns categorical: the same labels, which :func:`select` then finds
+    several times faster (a fit that selects many times converts its labels once)."""
+    text = [c for c in ("motion", "pair", "finger") if c in y.columns and not isinstance(y[c].dtype, pd.CategoricalDtype)]
+    return y.astype({c: "category" for c in text}) if text else y
+
+
+def _matches(column: pd.Series, values: tuple) -> np.ndarray:
+    """The rows of a label column that read one of ``values`` (a missing label reads "")."""
+    if isinstance(column.dtype, pd.CategoricalDtype):
+        codes = column.cat.codes.to_numpy()
+        wanted = np.flatnonzero(label_text(pd.Series(column.cat.categories)).isin(values).to_numpy())
+        return np.isin(codes, np.append(wanted, -1) if "" in values else wanted)
+    return label_text(column).isin(values).to_numpy()
 
 
 def nominal_angles(y: pd.DataFrame, sensor: str) -> np.ndarray:
