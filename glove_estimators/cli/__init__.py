@@ -307,8 +307,8 @@ def _add_demo(add_command):
                       help="ours: the library's best (the 25-degree wedge learned, two-surface gain) with the "
                            "paper's single-gain fit as a comparison row; paper: the paper alone (one 25-degree "
                            "wedge, unlearned, the gain from the spread) (default: %(default)s)")
-    demo.add_argument("--jobs", type=whole_number(1, allow_all_cores=True), default=None,
-                      help="parallel jobs for the cross-validation, or -1 for all cores (default: 1)")
+    demo.add_argument("--jobs", type=whole_number(1, allow_all_cores=True), default=-1,
+                      help="parallel jobs for the cross-validation, or -1 for all cores (default: all cores)")
     demo.set_defaults(handler=_command_demo)
 
 

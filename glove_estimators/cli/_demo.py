@@ -2,13 +2,19 @@
 
 from __future__ import annotations
 
+import contextlib
+import functools
+import importlib
 import io
+import sys
+import threading
 import time
 import warnings
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from joblib import Parallel, delayed
 
 from .._extras import MissingExtraError, import_extra
 from .._persistence import save
@@ -34,8 +40,9 @@ WEDGE_ANGLES = (12.5, 25.0, 30.0)
 LEARNED_WEDGE_DEG = 25.0
 #: What ``--protocol paper`` records: the paper's one wedge, unlearned (its section 6).
 PAPER_WEDGE_ANGLES = (25.0,)
-#: The emulated glove runs this many times faster than a person: 1012 s of glove time in about 10 s.
-TIME_SCALE = 100.0
+#: The emulated glove runs this many times faster than a person: 1012 s of glove time in about 4 s (measured
+#: lossless at this pace on a loaded 2-core machine; a glove held up by the load skips ahead, counted).
+TIME_SCALE = 400.0
 #: The regression baseline's two weightings (RegressionCalibrator's ``weighting``), by method name.
 REGRESSION_WEIGHTINGS = {"regression": "sample", "regression_motion": "motion"}
 #: The abduction table's columns, in order; the thumb pipeline's abduction is its isosurface's, so not repeated.
@@ -114,13 +121,14 @@ def gap_summary(gaps: pd.DataFrame) -> pd.DataFrame:
     return pooled[methods].round(1)
 
 
-def record_over_serial(layout, seed, n_repetitions, wedge_angles=WEDGE_ANGLES, time_scale=TIME_SCALE, rate_hz=None):
+def record_over_serial(layout, seed, n_repetitions, wedge_angles=WEDGE_ANGLES, time_scale=TIME_SCALE, rate_hz=None,
+                       on_streaming=None):
     """Record the protocol from an emulated glove on a pseudo-terminal, through the layout's serial source.
 
     The emulator plays a simulated user's motions, each wedge step at every
     angle of ``wedge_angles``; the recording carries only what a real one
     would (nominal angles, no ground truth). ``rate_hz`` defaults to the
-    glove's own rate.
+    glove's own rate. ``on_streaming()`` is called once the glove streams.
     """
     rate_hz = glove_rate(layout, None, rate_hz)
     steps = protocol_steps(n_repetitions, rate_hz, wedge_deg=wedge_angles)
@@ -128,6 +136,8 @@ def record_over_serial(layout, seed, n_repetitions, wedge_angles=WEDGE_ANGLES, t
         f"time ...")
     with open_glove(emulate=True, layout=layout, seed=seed, time_scale=time_scale, rate_hz=rate_hz,
                     n_repetitions=n_repetitions, wedge_deg=wedge_angles, process=True) as (source, perform):
+        if on_streaming is not None:
+            on_streaming()
         fresh = _FromTheMotionOn(source, perform.__self__)  # perform is the emulated user's
         with ProgressBar(len(steps), "recording the protocol over the serial line", unit="motions") as bar:
             X, y = guided_recording(fresh, steps, perform=perform, out=io.StringIO(), quiet=True,
@@ -210,11 +220,16 @@ def run_demo(output_dir, seed=0, layout="cyberglove_22", n_repetitions=5, protoc
     emulated glove (:func:`record_over_serial`).
     """
     started = time.monotonic()
+    workers = _Workers(n_jobs)
     stages = _Stages()
     output_dir = Path(output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
     learned = LEARNED_WEDGE_DEG if protocol == "ours" else None
-    X, y = record(layout, seed, n_repetitions, WEDGE_ANGLES if protocol == "ours" else PAPER_WEDGE_ANGLES)
+    # The workers start once the glove streams (the recording then mostly waits for it), not while the user's
+    # session is simulated, which would compete with them for the cores.
+    recorder = functools.partial(record, on_streaming=workers.start) if record is record_over_serial else record
+    X, y = recorder(layout, seed, n_repetitions, WEDGE_ANGLES if protocol == "ours" else PAPER_WEDGE_ANGLES)
+    workers.start()
     stages.end("recording")
     recording = write_recording(output_dir / "session.csv", X, y)
     log(f"recorded {len(X)} frames ({len(X) / X.attrs.get('sample_rate_hz', 100.0):.0f} s of glove time), "
@@ -224,6 +239,7 @@ def run_demo(output_dir, seed=0, layout="cyberglove_22", n_repetitions=5, protoc
     print(paper_coupling_comparison(X, y).round(1).to_string())
 
     stages.end("saving the recording and the coupling tables")
+    workers.join()
     table, gaps, fits = cross_validate(X, y, protocol, n_jobs)
     stages.end("cross-validation")
     print(f"\nAbduction error on held-out repetitions, degrees, {_caption(protocol)}:")
@@ -235,19 +251,20 @@ def run_demo(output_dir, seed=0, layout="cyberglove_22", n_repetitions=5, protoc
     table.to_csv(output_dir / "comparison.csv", index=False)
     gaps.to_csv(output_dir / "contact_gaps.csv", index=False)
 
-    # The deployed calibration learns from every repetition, as the folds did from theirs.
+    # The deployed calibration learns from every repetition, as the folds did from theirs. With several jobs it
+    # is fitted in a worker while this process draws the folds' figures; the figure of its own S0 comes last.
     y_fit = without_measured_spread(y) if protocol == "ours" else y
-    pipeline, info = fit_calibration(X, y_fit, DEPLOYED_METHOD, cross_validate=False, protocol=protocol,
-                                     learned_wedge_deg=learned)
+    deployed = _Deployed(Parallel(n_jobs=n_jobs, return_as="generator")(
+        [delayed(_fit_deployed)(X, y_fit, protocol, learned)]))
+    figures = _write_figures(deployed, X, y, table, gaps, fits, protocol, output_dir / "figures")
+    pipeline, info = deployed()
     # The comparison already cross-validated this pipeline: keep its pooled scores.
     zero = table[(table["method"] == DEPLOYED_METHOD) & table["motion"].isin(ZERO_MOTIONS)]
     info.update(cv_score=-pooled_rmse(zero), cv_scorer="neg_zero_abduction_rmse (pooled over the folds)",
                 cv_contact_gap_mm=pooled_mean_gap(gaps[gaps["method"] == DEPLOYED_METHOD]),
                 glove_model=X.attrs.get("glove_model"), handedness=X.attrs.get("handedness"), source="demo")
     calibration = save(pipeline, output_dir / "calibration.skops", metadata=info)
-    stages.end(f"fitting and saving the {DEPLOYED_METHOD} calibration")
-    figures = _write_figures(pipeline, X, y, table, gaps, fits, protocol, output_dir / "figures")
-    stages.end("figures")
+    stages.end(f"figures, and fitting and saving the {DEPLOYED_METHOD} calibration beside them")
 
     print(f"\nDone in {time.monotonic() - started:.1f} s ({stages}). Written to {output_dir}:")
     print(f"  calibration file   {calibration}   (glove-calibrate inspect {calibration})")
@@ -257,6 +274,65 @@ def run_demo(output_dir, seed=0, layout="cyberglove_22", n_repetitions=5, protoc
     for figure in figures:
         print(f"  figure             {figure}")
     return {"calibration": calibration, "recording": recording, "figures": figures}
+
+
+class _Workers:
+    """The cross-validation's worker processes, started in the background (``start()``, once) so that they have
+    imported the library by the time the recording is done; joblib hands the same pool to the next ``Parallel``
+    of that size. The imports of the last stages (skops, matplotlib) follow."""
+
+    def __init__(self, n_jobs):
+        self._thread = threading.Thread(target=_warm_up, args=(n_jobs,), daemon=True)
+
+    def start(self):
+        if self._thread.ident is None:
+            self._thread.start()
+
+    def join(self):
+        self._thread.join()
+
+
+def _warm_up(n_jobs):
+    if n_jobs not in (None, 1):
+        try:
+            Parallel(n_jobs=n_jobs)(delayed(_import_the_calibrations)() for _ in range(8))
+        except Exception:  # noqa: BLE001 - a pool that did not start now starts in the cross-validation, saying why
+            pass
+    for module in ("skops.io", "matplotlib.figure", "matplotlib.backends.backend_agg"):
+        with contextlib.suppress(ImportError):
+            importlib.import_module(module)
+
+
+def _import_the_calibrations():
+    from .. import calibrators, evaluation  # noqa: F401 - what every fold's fit imports
+
+
+def _fit_deployed(X, y, protocol, learned):
+    """The deployed calibration's fit, perhaps in a worker process: ``(pipeline, info, log, warnings)``, its log
+    lines and warnings kept for this process to show where the user sees them."""
+    text = io.StringIO()
+    with warnings.catch_warnings(record=True) as caught, contextlib.redirect_stderr(text):
+        warnings.simplefilter("always")
+        pipeline, info = fit_calibration(X, y, DEPLOYED_METHOD, cross_validate=False, protocol=protocol,
+                                         learned_wedge_deg=learned)
+    return pipeline, info, text.getvalue(), [(w.message, w.category) for w in caught]
+
+
+class _Deployed:
+    """The deployed calibration, once its fit (``_fit_deployed``'s one result) is in: ``deployed()`` waits for it,
+    then shows its log and warnings, the first time only."""
+
+    def __init__(self, results):
+        self._results, self._fitted = results, None
+
+    def __call__(self):
+        if self._fitted is None:
+            pipeline, info, text, caught = next(iter(self._results))
+            sys.stderr.write(text)
+            for message, category in caught:
+                warnings.warn(message, category, stacklevel=2)
+            self._fitted = pipeline, info
+        return self._fitted
 
 
 class _Stages:
@@ -305,8 +381,9 @@ def _best_regression(held, y, table, pair, motions, learned):
     return angles, label
 
 
-def _write_figures(pipeline, X, y, table, gaps, fits, protocol, folder):
-    """Draw and save :func:`demo_figures` (none, with a one-line note, without the ``plot`` extra)."""
+def _write_figures(deployed, X, y, table, gaps, fits, protocol, folder):
+    """Draw and save :func:`demo_figures` (none, with a one-line note, without the ``plot`` extra); ``deployed()``
+    gives the saved calibration, which only the last figure waits for."""
     try:
         import_extra("matplotlib.figure", extra="plot", purpose="the demo's figures")
     except MissingExtraError as error:
@@ -315,7 +392,7 @@ def _write_figures(pipeline, X, y, table, gaps, fits, protocol, folder):
     from ..plotting import save_figure
 
     folder.mkdir(parents=True, exist_ok=True)
-    makers = demo_figures(pipeline, X, y, table, gaps, fits, protocol)
+    makers = demo_figures(deployed, X, y, table, gaps, fits, protocol)
     written = []
     with ProgressBar(len(makers), "drawing the figures", unit="figures") as bar:
         for name, make in makers.items():
@@ -324,9 +401,9 @@ def _write_figures(pipeline, X, y, table, gaps, fits, protocol, folder):
     return written
 
 
-def demo_figures(pipeline, X, y, table, gaps, fits, protocol="ours") -> dict:
+def demo_figures(deployed, X, y, table, gaps, fits, protocol="ours") -> dict:
     """The paper's figures for the session, ``{file name: function drawing it}``, each from the fits behind the
-    printed tables: Tables 1-3, Figs. 5/6 (S0 and S_w of the saved calibration), 7/9 (every fold's held-out traces,
+    printed tables: Tables 1-3, Figs. 5/6 (S0 and S_w of the saved calibration, ``deployed()[0]``), 7/9 (every fold's held-out traces,
     so that their RMSEs are the table's), 8 (the last fold's regression) and 10 (the last fold's thumb contacts,
     two-point against the thumb calibration), and the contact gaps."""
     from .. import plotting
@@ -351,7 +428,6 @@ def demo_figures(pipeline, X, y, table, gaps, fits, protocol="ours") -> dict:
         y_regression = without_measured_spread(y_regression)  # as it was fitted: the spread not measured
     return {
         "coupling_tables.png": lambda: plotting.plot_coupling_tables(X, y),
-        "isosurface_ring_middle.png": lambda: plotting.plot_isosurface(pipeline, "ring_middle_abduction", X, y),
         "traces_zero_ring_pinky.png": lambda: traces(ZERO_MOTIONS),
         "traces_wedge_ring_pinky.png": lambda: traces(WEDGE_MOTIONS),
         "thumb_contacts.png": lambda: plotting.plot_thumb_contacts(
@@ -361,4 +437,6 @@ def demo_figures(pipeline, X, y, table, gaps, fits, protocol="ours") -> dict:
             gaps[gaps["method"].isin(thumbs.values())].replace({"method": {v: k for k, v in thumbs.items()}})),
         "regression_middle_index.png": lambda: plotting.plot_regression_fit(
             regression_fit.estimator, X.iloc[regression_fit.train], y_regression, "middle_index_abduction"),
+        # Last: the saved calibration may still be fitting in a worker.
+        "isosurface_ring_middle.png": lambda: plotting.plot_isosurface(deployed()[0], "ring_middle_abduction", X, y),
     }

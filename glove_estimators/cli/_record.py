@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import concurrent.futures
 import contextlib
 import inspect
 import sys
@@ -355,10 +356,25 @@ def open_glove(port=None, emulate=False, layout="cyberglove_22", seed=0, time_sc
     layout = layout or "cyberglove_22"
     simulator = GloveSimulator(layout, seed=seed, sample_rate_hz=rate_hz)
     glove = GloveEmulator(layout, rate_hz=simulator.sample_rate_hz, time_scale=time_scale)
+
+    def simulated_user():
+        return EmulatedUser(glove, simulator, wedge_deg=wedge_deg, mistakes=mistakes, n_repetitions=n_repetitions)
+
+    user = None
     if process:
-        glove.start(process=True)  # the context below then only stops it
+        # The child process spends seconds importing the library: it starts while the user's session is simulated
+        # (the context below then only stops it).
+        with concurrent.futures.ThreadPoolExecutor(1) as pool:
+            started = pool.submit(glove.start, process=True)
+            try:
+                user = simulated_user()
+            except BaseException:
+                started.result()
+                glove.stop()
+                raise
+            started.result()
     with glove:
-        user = EmulatedUser(glove, simulator, wedge_deg=wedge_deg, mistakes=mistakes, n_repetitions=n_repetitions)
+        user = user or simulated_user()
         user.perform(MotionStep("flat", 1))
         with _open_source(glove.url, layout, rate_hz) as source:
             log(f"emulated {layout} glove on {glove.url} (time x{time_scale:g})")
