@@ -264,7 +264,7 @@ def run_demo(output_dir, seed=0, layout="cyberglove_22", n_repetitions=5, protoc
                 cv_contact_gap_mm=pooled_mean_gap(gaps[gaps["method"] == DEPLOYED_METHOD]),
                 glove_model=X.attrs.get("glove_model"), handedness=X.attrs.get("handedness"), source="demo")
     calibration = save(pipeline, output_dir / "calibration.skops", metadata=info)
-    stages.end(f"figures, and fitting and saving the {DEPLOYED_METHOD} calibration beside them")
+    stages.end(f"figures and the {DEPLOYED_METHOD} calibration's fit and save beside them")
 
     print(f"\nDone in {time.monotonic() - started:.1f} s ({stages}). Written to {output_dir}:")
     print(f"  calibration file   {calibration}   (glove-calibrate inspect {calibration})")
