@@ -56,11 +56,10 @@ def touching_pose(hand, finger, rng):
     names = [*THUMB, f"{finger}_mpj", f"{finger}_pij", "palm_arch"]
     bounds = np.array([limit(n) for n in names])
     start = rng.uniform(bounds[:, 0] + 0.25 * np.ptp(bounds, axis=1), bounds[:, 1] - 0.25 * np.ptp(bounds, axis=1))
-    k = 1 + FINGERS.index(finger)
 
-    def miss(v):
-        tips = hand.forward_kinematics(dict(zip(names, v[:, None], strict=True))).fingertips[0]
-        return np.concatenate([tips[0] - tips[k], 1e-3 * (v - start)])
+    def miss(v):  # thumb_tip_gap: forward_kinematics' tips to the bit, from the two chains only
+        gap = hand.thumb_tip_gap(dict(zip(names, v[:, None], strict=True)), finger)[0]
+        return np.concatenate([gap, 1e-3 * (v - start)])
 
     fit = least_squares(miss, start, bounds=(bounds[:, 0], bounds[:, 1]))
     # Then without the pull towards the start, so that the tips meet to rounding.
@@ -123,8 +122,7 @@ def _with_constant_abduction_reading(hand, finger, pose, reading):
         return angles
 
     def miss(v):
-        tips = hand.forward_kinematics({a: [value] for a, value in angles_of(v).items()}).fingertips[0]
-        return tips[0] - tips[1 + FINGERS.index(finger)]
+        return hand.thumb_tip_gap({a: [value] for a, value in angles_of(v).items()}, finger)[0]
 
     start = np.concatenate([np.delete(x, j), [pose[n] for n in others]])
     low = np.concatenate([np.full(3, -np.inf), box[:, 0]])
