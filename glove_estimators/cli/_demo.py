@@ -1,4 +1,4 @@
-"""``glove-calibrate demo``: the whole story on the built-in simulated glove, in about a minute."""
+"""``glove-calibrate demo``: the whole story on the built-in simulated glove, in about half a minute."""
 
 from __future__ import annotations
 
