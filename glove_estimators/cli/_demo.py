@@ -40,8 +40,8 @@ WEDGE_ANGLES = (12.5, 25.0, 30.0)
 LEARNED_WEDGE_DEG = 25.0
 #: What ``--protocol paper`` records: the paper's one wedge, unlearned (its section 6).
 PAPER_WEDGE_ANGLES = (25.0,)
-#: The emulated glove runs this many times faster than a person: 1012 s of glove time in about 4 s (measured
-#: lossless at this pace on a loaded 2-core machine; a glove held up by the load skips ahead, counted).
+#: The emulated glove runs this many times faster than a person: 1012 s of glove time in about 5 s of streaming, a
+#: pace the reader, not the glove, sets (a glove held up by a loaded machine skips ahead, and says how much).
 TIME_SCALE = 400.0
 #: The regression baseline's two weightings (RegressionCalibrator's ``weighting``), by method name.
 REGRESSION_WEIGHTINGS = {"regression": "sample", "regression_motion": "motion"}
