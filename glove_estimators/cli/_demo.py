@@ -403,9 +403,9 @@ def _write_figures(deployed, X, y, table, gaps, fits, protocol, folder):
 
 def demo_figures(deployed, X, y, table, gaps, fits, protocol="ours") -> dict:
     """The paper's figures for the session, ``{file name: function drawing it}``, each from the fits behind the
-    printed tables: Tables 1-3, Figs. 5/6 (S0 and S_w of the saved calibration, ``deployed()[0]``), 7/9 (every fold's held-out traces,
-    so that their RMSEs are the table's), 8 (the last fold's regression) and 10 (the last fold's thumb contacts,
-    two-point against the thumb calibration), and the contact gaps."""
+    printed tables: Tables 1-3, Figs. 5/6 (S0 and S_w of the saved calibration, ``deployed()[0]``), 7/9 (every
+    fold's held-out traces, so that their RMSEs are the table's), 8 (the last fold's regression) and 10 (the last
+    fold's thumb contacts, two-point against the thumb calibration), and the contact gaps."""
     from .. import plotting
 
     learned = LEARNED_WEDGE_DEG if protocol == "ours" else None

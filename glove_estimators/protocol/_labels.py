@@ -298,7 +298,8 @@ def select(y: pd.DataFrame, motion=None, pair=None, finger=None) -> np.ndarray:
 def with_categorical_labels(y: pd.DataFrame) -> pd.DataFrame:
     """``y`` with its motion, pair and finger columns categorical: the same labels, which :func:`select` then finds
     several times faster (a fit that selects many times converts its labels once)."""
-    text = [c for c in ("motion", "pair", "finger") if c in y.columns and not isinstance(y[c].dtype, pd.CategoricalDtype)]
+    text = [c for c in ("motion", "pair", "finger")
+            if c in y.columns and not isinstance(y[c].dtype, pd.CategoricalDtype)]
     return y.astype({c: "category" for c in text}) if text else y
 
 
