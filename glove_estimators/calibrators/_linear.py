@@ -250,7 +250,7 @@ class _TwoPointCalibrator(_LinearCalibrator):
             raise ValueError(f"{type(self).__name__} needs more than 1 sample to find two points, got 1 sample")
         if labels is not None:
             for posture in motions_used_by(type(self).__name__, needed_only=True):
-                if not select(labels, posture).any():
+                if not self._select(labels, posture).any():
                     raise CalibrationError(
                         f"y labels no '{posture}' posture, which {type(self).__name__} needs; record "
                         f"{how_to_record(posture)}, or fit without y to map the observed extremes to the static "

@@ -374,7 +374,8 @@ def open_glove(port=None, emulate=False, layout="cyberglove_22", seed=0, time_sc
                 raise
             started.result()
     with glove:
-        user = user or simulated_user()
+        if user is None:
+            user = simulated_user()
         user.perform(MotionStep("flat", 1))
         with _open_source(glove.url, layout, rate_hz) as source:
             log(f"emulated {layout} glove on {glove.url} (time x{time_scale:g})")

@@ -310,16 +310,15 @@ class HandModel:
 
     def _finger_chain(self, finger, angle, n):
         """The finger's MCP, PIP, DIP and tip, shape (n, 4, 3)."""
-        if finger == "index":
-            abduction = angle("middle_index_abduction")
-        elif finger == "middle":
-            abduction = np.zeros(n)
-        elif finger == "ring":
-            abduction = -angle("ring_middle_abduction")
-        else:
-            abduction = -(angle("ring_middle_abduction") + angle("pinky_ring_abduction"))
         # The palm arch curls the ulnar side of the palm: the pinky base rolls by the whole angle, the ring by half.
-        roll = {"ring": angle("palm_arch") / 2, "pinky": angle("palm_arch")}.get(finger, np.zeros(n))
+        if finger == "index":
+            abduction, roll = angle("middle_index_abduction"), np.zeros(n)
+        elif finger == "middle":
+            abduction, roll = np.zeros(n), np.zeros(n)
+        elif finger == "ring":
+            abduction, roll = -angle("ring_middle_abduction"), angle("palm_arch") / 2
+        else:
+            abduction, roll = -(angle("ring_middle_abduction") + angle("pinky_ring_abduction")), angle("palm_arch")
         flex = np.cumsum(np.stack([angle(f"{finger}_mpj"), angle(f"{finger}_pij"), angle(f"{finger}_dij")], axis=1),
                          axis=1)
         base, yaw0 = self._base(finger)
