@@ -47,7 +47,15 @@ def test_common_instance_owns_a_column_of_random_data(estimator):
 
 @parametrize_with_checks(ESTIMATORS, expected_failed_checks=expected_failed_checks, xfail_strict=True)
 def test_sklearn_compatible_estimator(estimator, check):
-    check(estimator)
+    if getattr(check, "func", check).__name__ not in expected_failed_checks(estimator):
+        check(estimator)
+        return
+    # A strict expected failure: pytest formats its traceback, unshown, re-parsing sklearn's 5,000-line checks
+    # module for each of its frames (0.4 s a check). Raised from this frame alone, it still has to fail.
+    try:
+        check(estimator)
+    except Exception as error:
+        raise error.with_traceback(None) from None
 
 
 @pytest.mark.parametrize("estimator", ESTIMATORS, ids=lambda e: type(e).__name__)
