@@ -9,8 +9,7 @@ on first use, so reading a recording does not pay for the estimators, scipy or
 the serial stack.
 """
 
-import importlib
-
+from ._lazy import lazy_namespace
 from ._version import __version__
 
 # Each re-exported name and the module that defines it; a new public name is one entry here.
@@ -92,16 +91,4 @@ _SUBPACKAGES = (
 __all__ = ["__version__", *_EXPORTS]
 
 
-def __getattr__(name):
-    if name in _EXPORTS:
-        value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
-    elif name in _SUBPACKAGES:
-        value = importlib.import_module(f".{name}", __name__)
-    else:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    globals()[name] = value  # later look-ups skip this function
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__) | set(_SUBPACKAGES))
+__getattr__, __dir__ = lazy_namespace(__name__, _EXPORTS, _SUBPACKAGES)

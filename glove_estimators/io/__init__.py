@@ -1,30 +1,57 @@
-"""Serial I/O: glove protocol parsers, a glove emulator, serial sources, live calibration and its LSL outlet."""
+"""Serial I/O: glove protocol parsers, a glove emulator, serial sources, live calibration and its LSL outlet.
 
-from ._emulator import (
-    FaultConfig, FaultEvent, GloveEmulator, apply_framing_fault, frame_numbers, numbered_frames,
-)
-from ._ports import GlovePortError, find_glove_port
-from ._live import LiveCalibrator, MotionStep, record_session, stream_calibrated
-from ._lsl import quiet_liblsl_info, stream_to_lsl
-from ._source import (
-    CyberGlove3Source, CyberGloveSource, DG5Source, GloveCommandError, GloveDisconnected, GloveError,
-    GloveNoisyLine, GloveNotPluggedIn, GloveTimeout, SourceCounters, source_for_layout,
-)
-from .protocols import (
-    CommandEcho, CyberGloveParser, DG5Parser, Frames, GloveErrorReply, Info, ParserCounters,
-    QueryReply, StreamExtras, encode_echo, encode_error, encode_info, encode_packets,
-    encode_query_reply, encode_records, parse_cyberglove_stream, parse_dg5_stream,
-)
+Lazy like the top level: the emulator (what a spawned glove process imports) and the protocols load without
+the live calibration, and so without scikit-learn.
+"""
 
-__all__ = [
-    "LiveCalibrator", "MotionStep", "record_session", "stream_calibrated", "stream_to_lsl", "quiet_liblsl_info",
-    "CyberGlove3Source", "CyberGloveSource", "DG5Source", "GlovePortError", "find_glove_port",
-    "source_for_layout", "GloveCommandError", "GloveDisconnected", "GloveError",
-    "GloveNoisyLine", "GloveNotPluggedIn", "GloveTimeout", "SourceCounters",
-    "FaultConfig", "FaultEvent", "GloveEmulator", "apply_framing_fault", "frame_numbers",
-    "numbered_frames",
-    "CommandEcho", "CyberGloveParser", "DG5Parser", "Frames", "GloveErrorReply", "Info",
-    "ParserCounters", "QueryReply", "StreamExtras", "encode_echo", "encode_error", "encode_info",
-    "encode_packets", "encode_query_reply", "encode_records", "parse_cyberglove_stream",
-    "parse_dg5_stream",
-]
+from .._lazy import lazy_namespace
+
+# Each public name and the module that defines it.
+_EXPORTS = {
+    "FaultConfig": "_emulator",
+    "FaultEvent": "_emulator",
+    "GloveEmulator": "_emulator",
+    "apply_framing_fault": "_emulator",
+    "frame_numbers": "_emulator",
+    "numbered_frames": "_emulator",
+    "GlovePortError": "_ports",
+    "find_glove_port": "_ports",
+    "LiveCalibrator": "_live",
+    "MotionStep": "_live",
+    "record_session": "_live",
+    "stream_calibrated": "_live",
+    "quiet_liblsl_info": "_lsl",
+    "stream_to_lsl": "_lsl",
+    "CyberGlove3Source": "_source",
+    "CyberGloveSource": "_source",
+    "DG5Source": "_source",
+    "GloveCommandError": "_source",
+    "GloveDisconnected": "_source",
+    "GloveError": "_source",
+    "GloveNoisyLine": "_source",
+    "GloveNotPluggedIn": "_source",
+    "GloveTimeout": "_source",
+    "SourceCounters": "_source",
+    "source_for_layout": "_source",
+    "CommandEcho": "protocols",
+    "CyberGloveParser": "protocols",
+    "DG5Parser": "protocols",
+    "Frames": "protocols",
+    "GloveErrorReply": "protocols",
+    "Info": "protocols",
+    "ParserCounters": "protocols",
+    "QueryReply": "protocols",
+    "StreamExtras": "protocols",
+    "encode_echo": "protocols",
+    "encode_error": "protocols",
+    "encode_info": "protocols",
+    "encode_packets": "protocols",
+    "encode_query_reply": "protocols",
+    "encode_records": "protocols",
+    "parse_cyberglove_stream": "protocols",
+    "parse_dg5_stream": "protocols",
+}
+
+__all__ = list(_EXPORTS)
+
+__getattr__, __dir__ = lazy_namespace(__name__, _EXPORTS, ("protocols",))

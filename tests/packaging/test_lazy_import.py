@@ -40,7 +40,15 @@ def test_reading_a_recording_imports_neither_sklearn_nor_scipy_nor_serial(tmp_pa
 def test_the_bare_import_loads_no_subpackage():
     code = "import sys, glove_estimators; print(sorted(m for m in sys.modules if m.startswith('glove_estimators')))"
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True)
-    assert result.stdout.strip() == "['glove_estimators', 'glove_estimators._version']"
+    assert result.stdout.strip() == "['glove_estimators', 'glove_estimators._lazy', 'glove_estimators._version']"
+
+
+def test_the_emulator_and_the_protocols_load_without_the_estimators():
+    # What a spawned emulated glove imports: without sklearn it starts in half the time.
+    code = ("import sys; from glove_estimators.io import GloveEmulator, CyberGloveParser; "
+            "print(sorted({m.split('.')[0] for m in sys.modules} & {'sklearn', 'scipy'}))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True)
+    assert result.stdout.strip() == "[]"
 
 
 def test_every_public_name_resolves_and_dir_lists_it():
