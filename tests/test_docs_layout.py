@@ -142,6 +142,7 @@ def test_the_check_covers_the_pages_a_reader_reads():
     assert any(page.startswith("generated/") for page in PAGES) or any("api" in page for page in PAGES)
 
 
+@pytest.mark.slow  # 35 to 48 s: Chromium walks every built page (the module's other checks stay quick)
 def test_every_page_fits_a_1280_px_screen(measured):
     problems = {page: found for page, found in measured.items() if found}
     assert not problems, json.dumps(problems, indent=1)
