@@ -6,7 +6,7 @@ The wedge trajectories are kept out of training: they are the unlearned case of 
 import numpy as np
 import pytest
 
-from glove_estimators import comparison_pipelines, simulate_session
+from glove_estimators import comparison_pipelines
 from glove_estimators.evaluation import abduction_errors, calibrated_frame
 from glove_estimators.hand import PAIRS
 from glove_estimators.recordings import WEDGE_MOTIONS, ZERO_MOTIONS
@@ -17,8 +17,8 @@ PHYSICS = "v2"
 
 
 @pytest.fixture(scope="module", params=SEEDS, ids=lambda s: f"seed{s}")
-def errors_by_method(request):
-    X, y = simulate_session(seed=request.param, n_repetitions=3, physics=PHYSICS)
+def errors_by_method(simulated_session, request):
+    X, y = simulated_session(seed=request.param, n_repetitions=3, physics=PHYSICS)
     assert X.attrs["simulator"]["physics"] == PHYSICS
     train = ((y["repetition"] <= 1) & ~y["motion"].isin(WEDGE_MOTIONS)).to_numpy()
     test = (y["repetition"] == 2).to_numpy()

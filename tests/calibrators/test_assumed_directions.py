@@ -11,7 +11,7 @@ import warnings
 import numpy as np
 import pytest
 
-from glove_estimators import CalibrationWarning, LinearFlexCalibrator, simulate_session
+from glove_estimators import CalibrationWarning, LinearFlexCalibrator
 from glove_estimators.hand import get_layout
 
 ASSUMED = ("thumb_rotation", "thumb_abduction", "wrist_pitch", "wrist_yaw")
@@ -26,8 +26,8 @@ def fit_warnings(X, y, **params):
 
 
 @pytest.fixture(scope="module")
-def paper_only():
-    return simulate_session(seed=3, n_repetitions=1, thumb_and_wrist_steps=False)
+def paper_only(simulated_session):
+    return simulated_session(seed=3, n_repetitions=1, thumb_and_wrist_steps=False)
 
 
 def test_without_the_thumb_and_wrist_postures_one_warning_names_each_assumed_direction(paper_only):
@@ -49,8 +49,8 @@ def test_without_the_thumb_and_wrist_postures_one_warning_names_each_assumed_dir
     assert "palm_arch" not in message and "thumb_mpj" not in message
 
 
-def test_with_the_postures_recorded_no_direction_is_assumed():
-    X, y = simulate_session(seed=3, n_repetitions=1, thumb_and_wrist_steps=True)
+def test_with_the_postures_recorded_no_direction_is_assumed(simulated_session):
+    X, y = simulated_session(seed=3, n_repetitions=1, thumb_and_wrist_steps=True)
     calibrator, messages = fit_warnings(X, y)
     assert messages == []
     assert {calibrator.points_[s]["source"] for s in ASSUMED} == {"labels"}
@@ -74,9 +74,9 @@ def test_an_assumed_direction_and_an_unmoved_sensor_share_the_one_warning(paper_
     assert "cannot set a line: index_dij" in messages[0] and " And no labelled posture measures" in messages[0]
 
 
-def test_a_reversed_thumb_sensor_on_a_paper_only_recording_is_named():
+def test_a_reversed_thumb_sensor_on_a_paper_only_recording_is_named(simulated_session):
     """The glove of issue 17 whose thumb rotation runs the other way: never silently inverted."""
-    X, y = simulate_session(seed=501, n_repetitions=1, physics="v5")
+    X, y = simulated_session(seed=501, n_repetitions=1, physics="v5")
     corr = np.corrcoef(X["thumb_rotation"], y["true_thumb_rotation"])[0, 1]
     assert corr * get_layout("cyberglove_22")["thumb_rotation"].direction < 0  # it runs against the layout
     _, messages = fit_warnings(X, y)

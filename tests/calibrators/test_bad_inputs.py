@@ -14,8 +14,8 @@ from numpy.testing import assert_array_equal
 from sklearn.pipeline import Pipeline
 
 from glove_estimators import (
-    IsosurfaceAbductionCalibrator, LabelError, LinearFlexCalibrator, comparison_pipelines,
-    make_calibration_pipeline, rezero, simulate_session, transform_in_chunks,
+    IsosurfaceAbductionCalibrator, LabelError, LinearFlexCalibrator, comparison_pipelines, make_calibration_pipeline,
+    rezero, transform_in_chunks,
 )
 from glove_estimators.calibrators import CountRangeWarning, ReadingError
 from glove_estimators.io import LiveCalibrator
@@ -29,8 +29,8 @@ CONVERTS = {"LinearFlexCalibrator": "index_pij", "LinearAbductionCalibrator": "r
 
 
 @pytest.fixture(scope="module")
-def session():
-    X, y = simulate_session(seed=5, n_repetitions=1)
+def session(simulated_session):
+    X, y = simulated_session(seed=5, n_repetitions=1)
     learned = ~y["motion"].str.startswith("wedge").to_numpy()
     return X[learned], y[learned]
 
@@ -75,8 +75,8 @@ def test_a_count_outside_the_range_is_refused_naming_column_row_and_range(sessio
 
 
 @pytest.mark.parametrize("value, refused", [(4096.0, True), (-1.0, True), (4095.0, False), (0.0, False)])
-def test_the_range_is_the_layouts_own_12_bit_on_a_5dt_glove(value, refused):
-    X, y = simulate_session("5dt_16", seed=2, n_repetitions=1)
+def test_the_range_is_the_layouts_own_12_bit_on_a_5dt_glove(simulated_session, value, refused):
+    X, y = simulated_session("5dt_16", seed=2, n_repetitions=1)
     calibrator = LinearFlexCalibrator().set_output(transform="default").fit(X, y)
     bad = with_count(X, 3, "index_mpj", value)
     if refused:

@@ -6,13 +6,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from glove_estimators import comparison_pipelines, simulate_session
+from glove_estimators import comparison_pipelines
 from glove_estimators.calibrators import transform_in_chunks
 
 
 @pytest.fixture(scope="module")
-def fitted():
-    X, y = simulate_session(seed=6, n_repetitions=1)
+def fitted(simulated_session):
+    X, y = simulated_session(seed=6, n_repetitions=1)
     return X, {name: pipe.fit(X, y) for name, pipe in comparison_pipelines(lut_resolution=32).items()}
 
 

@@ -11,7 +11,7 @@ from sklearn.preprocessing import FunctionTransformer
 
 from glove_estimators import (
     IsosurfaceAbductionCalibrator, LinearAbductionCalibrator, LinearFlexCalibrator, comparison_pipelines,
-    make_calibration_pipeline, simulate_session,
+    make_calibration_pipeline,
 )
 from glove_estimators.calibrators import CountRangeWarning, ReadingError
 from glove_estimators.calibrators._base import TRANSFORM_BLOCK_ROWS
@@ -54,8 +54,8 @@ def test_edges_and_nodes_agree_exactly():
 
 
 @pytest.fixture(scope="module")
-def fitted():
-    X, y = simulate_session(seed=8, n_repetitions=1)
+def fitted(simulated_session):
+    X, y = simulated_session(seed=8, n_repetitions=1)
     return X, {name: pipe.fit(X, y) for name, pipe in comparison_pipelines(lut_resolution=32).items()}
 
 
@@ -126,8 +126,8 @@ def test_the_frame_maps_are_the_numpy_arithmetic(row, coefficients, intercepts):
 
 
 @pytest.fixture(scope="module")
-def thumb_pipeline():
-    X, y = simulate_session(seed=2, n_repetitions=1)
+def thumb_pipeline(simulated_session):
+    X, y = simulated_session(seed=2, n_repetitions=1)
     return X, comparison_pipelines(lut_resolution=32, include_thumb=True)["thumb"].fit(X, y)
 
 
@@ -147,10 +147,10 @@ def test_the_thumb_pipeline_frame_by_frame_is_the_pipeline(thumb_pipeline):
 
 
 @pytest.mark.parametrize("mode", OUT_OF_DOMAIN_MODES)
-def test_frames_outside_the_domain_are_the_pipeline_numbers(fitted, mode):
+def test_frames_outside_the_domain_are_the_pipeline_numbers(simulated_session, fitted, mode):
     X, pipes = fitted
     pipe = clone(pipes["isosurface"]).set_params(isosurfaceabductioncalibrator__out_of_domain=mode)
-    pipe.fit(*simulate_session(seed=8, n_repetitions=1))
+    pipe.fit(*simulated_session(seed=8, n_repetitions=1))
     far = X.iloc[::61].copy()
     far[["index_mpj", "ring_mpj"]] = far[["index_mpj", "ring_mpj"]].to_numpy()[::-1] * 0.2 + 1.0  # past the LUT
     live = LiveCalibrator(pipe)
@@ -159,10 +159,10 @@ def test_frames_outside_the_domain_are_the_pipeline_numbers(fitted, mode):
     assert (mode == "nan") == bool(np.isnan(got).any())
 
 
-def test_a_frame_to_clip_is_clipped_with_the_warning_of_transform(fitted):
+def test_a_frame_to_clip_is_clipped_with_the_warning_of_transform(simulated_session, fitted):
     X, _ = fitted
     pipe = comparison_pipelines(lut_resolution=32, out_of_range="clip")["isosurface"]
-    pipe.fit(*simulate_session(seed=8, n_repetitions=1))
+    pipe.fit(*simulated_session(seed=8, n_repetitions=1))
     frame = X.iloc[[100]].copy()
     frame["ring_middle_abduction"] = 300.0
     frame["index_pij"] = -4.0
@@ -178,8 +178,8 @@ def test_a_frame_to_clip_is_clipped_with_the_warning_of_transform(fitted):
     np.testing.assert_array_equal(live.transform_frame(X.to_numpy()[100]), pipe.transform(X.iloc[[100]]).to_numpy()[0])
 
 
-def test_a_foreign_step_between_two_calibrators_keeps_the_numbers(fitted):
-    X, y = simulate_session(seed=8, n_repetitions=1)
+def test_a_foreign_step_between_two_calibrators_keeps_the_numbers(simulated_session, fitted):
+    X, y = simulated_session(seed=8, n_repetitions=1)
     pipe = make_calibration_pipeline(
         LinearAbductionCalibrator(), FunctionTransformer(lambda Z: Z, feature_names_out="one-to-one"),
         LinearFlexCalibrator()).fit(X, y)
@@ -199,11 +199,11 @@ BACKENDS = ["numpy", "numba"] if numba_available() else ["numpy"]
 
 
 @pytest.fixture(scope="module")
-def long_steps(fitted):
+def long_steps(simulated_session, fitted):
     """Every kind of step: the comparison pipelines' and a two-surface isosurface, with a long X in counts."""
     X, pipes = fitted
     steps = {f"{name}/{type(step).__name__}": step for name, pipe in pipes.items() for _, step in pipe.steps}
-    X_v2, y_v2 = simulate_session(seed=0, n_repetitions=1, physics="v2")
+    X_v2, y_v2 = simulated_session(seed=0, n_repetitions=1, physics="v2")
     steps["two-surface"] = IsosurfaceAbductionCalibrator(lut_resolution=32, gain="wedge").fit(X_v2, y_v2)
     long = np.tile(X.to_numpy(), (int(np.ceil(2.5 * TRANSFORM_BLOCK_ROWS / len(X))), 1))  # three blocks
     return steps, long
@@ -251,11 +251,11 @@ def test_a_bad_reading_deep_in_a_long_input_is_refused_by_its_row(long_steps, ba
         set_lookup_backend(previous)
 
 
-def test_a_long_input_to_clip_is_the_precise_path(fitted):
+def test_a_long_input_to_clip_is_the_precise_path(simulated_session, fitted):
     X, _ = fitted
     X_long = pd.concat([X] * int(np.ceil(1.5 * TRANSFORM_BLOCK_ROWS / len(X))), ignore_index=True)
     pipe = comparison_pipelines(lut_resolution=32, out_of_range="clip")["isosurface"]
-    pipe.fit(*simulate_session(seed=8, n_repetitions=1))
+    pipe.fit(*simulated_session(seed=8, n_repetitions=1))
     X_long.iloc[-5, X_long.columns.get_loc("index_pij")] = 300.0
     X_long.iloc[-3, X_long.columns.get_loc("pinky_ring_abduction")] = -2.0
     with pytest.warns(CountRangeWarning):

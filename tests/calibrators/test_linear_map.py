@@ -5,8 +5,7 @@ import pandas as pd
 import pytest
 
 from glove_estimators import (
-    CYBERGLOVE_22, CalibrationWarning, LinearMapCalibrator, comparison_pipelines, load, make_calibration_pipeline,
-    save, simulate_session,
+    CYBERGLOVE_22, CalibrationWarning, LinearMapCalibrator, comparison_pipelines, load, make_calibration_pipeline, save,
 )
 from glove_estimators.evaluation import RepetitionSplit, compare
 
@@ -52,8 +51,8 @@ def test_the_ridge_penalty_shrinks_the_slopes():
     assert np.abs(shrunk).sum() < np.abs(plain).sum()
 
 
-def test_a_label_frame_fits_every_sensors_angle_and_saves(tmp_path):
-    X, y = simulate_session(seed=0, n_repetitions=1)
+def test_a_label_frame_fits_every_sensors_angle_and_saves(simulated_session, tmp_path):
+    X, y = simulated_session(seed=0, n_repetitions=1)
     calib = make_calibration_pipeline(LinearMapCalibrator()).fit(X, y)
     step = calib[-1]
     assert step.output_names_ == list(X.columns) and step.coef_.shape == (22, 22)
@@ -77,10 +76,10 @@ def test_a_map_from_a_file_must_say_where_it_came_from(tmp_path):
         save(calib, tmp_path / "edited.skops")
 
 
-def test_a_full_matrix_closes_the_zero_trajectories_that_two_points_leave_open():
+def test_a_full_matrix_closes_the_zero_trajectories_that_two_points_leave_open(simulated_session):
     # The method page's comparison, on one seed: the full matrix learns the flexion's pull on the abduction
     # sensors that the two-point line ignores, but not the isosurface's curvature.
-    X, y = simulate_session(seed=0, n_repetitions=2, physics="v4")  # the physics the method page measured
+    X, y = simulated_session(seed=0, n_repetitions=2, physics="v4")  # the physics the method page measured
     ready = comparison_pipelines(lut_resolution=32)
     pipelines = {"isosurface": ready["isosurface"], "two-point": ready["linear"],
                  "linear map": make_calibration_pipeline(LinearMapCalibrator())}

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from glove_estimators import LinearAbductionCalibrator, simulate_session
+from glove_estimators import LinearAbductionCalibrator
 from glove_estimators.calibrators import CalibrationError
 from glove_estimators.protocol import WEDGE_MOTIONS, select
 
@@ -11,8 +11,8 @@ SENSORS = ["middle_index_abduction", "ring_middle_abduction", "pinky_ring_abduct
 
 
 @pytest.fixture(scope="module")
-def session():
-    X, y = simulate_session(seed=2, n_repetitions=1)
+def session(simulated_session):
+    X, y = simulated_session(seed=2, n_repetitions=1)
     unmeasured = y.copy()
     unmeasured.loc[select(y, "spread"), SENSORS] = np.nan
     return X, y, unmeasured

@@ -8,13 +8,13 @@ from sklearn.pipeline import make_pipeline
 
 from glove_estimators import (
     IsosurfaceAbductionCalibrator, LinearAbductionCalibrator, LinearFlexCalibrator, RegressionCalibrator,
-    comparison_pipelines, simulate_session,
+    comparison_pipelines,
 )
 
 
 @pytest.fixture(scope="module")
-def session():
-    return simulate_session(seed=4, n_repetitions=1)
+def session(simulated_session):
+    return simulated_session(seed=4, n_repetitions=1)
 
 
 def _single(cls):

@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
-from glove_estimators import RegressionCalibrator, simulate_session
+from glove_estimators import RegressionCalibrator
 from glove_estimators.protocol import TEST_MOTIONS
 
 
 @pytest.fixture(scope="module")
-def session():
-    X, y = simulate_session(seed=9, n_repetitions=1)
+def session(simulated_session):
+    X, y = simulated_session(seed=9, n_repetitions=1)
     # No wedges, and no test motion: every fit holds those out (TEST_MOTIONS), so the independent lines must too.
     keep = ~(y["motion"].str.startswith("wedge") | y["motion"].isin(TEST_MOTIONS)).to_numpy()
     return X[keep], y[keep]

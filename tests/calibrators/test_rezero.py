@@ -4,15 +4,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from glove_estimators import comparison_pipelines, simulate_session
+from glove_estimators import comparison_pipelines
 from glove_estimators.calibrators import rezero
 from glove_estimators.evaluation import abduction_errors
 from glove_estimators.recordings import WEDGE_MOTIONS, ZERO_MOTIONS
 
 
 @pytest.fixture(scope="module")
-def session():
-    X, y = simulate_session(seed=2, n_repetitions=2, physics="v2")  # the physics the thresholds were measured on
+def session(simulated_session):
+    X, y = simulated_session(seed=2, n_repetitions=2, physics="v2")  # the physics the thresholds were measured on
     train = ((y["repetition"] == 0) & ~y["motion"].isin(WEDGE_MOTIONS)).to_numpy()
     test = (y["repetition"] == 1).to_numpy()
     return X[train], y[train], X[test], y[test]

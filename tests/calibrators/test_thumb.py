@@ -22,7 +22,7 @@ from sklearn.base import clone
 from glove_estimators.evaluation import contact_gaps, pooled_mean_gap
 from glove_estimators import (
     CalibrationError, HandModel, LabelError, LinearFlexCalibrator, LiveCalibrator, ThumbContactCalibrator,
-    comparison_pipelines, get_layout, load, rezero, save, simulate_session,
+    comparison_pipelines, get_layout, load, rezero, save,
 )
 from glove_estimators.calibrators import CalibrationWarning
 from glove_estimators.calibrators._thumb import PUBLISHED_THUMB_RANGES
@@ -235,8 +235,8 @@ def test_transform_clips_to_the_static_constraints_and_passes_the_rest_bit_for_b
 # -- refusals ----------------------------------------------------------------------------------
 
 
-def test_raw_counts_are_refused_naming_the_step_to_put_first():
-    X, y = simulate_session(seed=0, n_repetitions=1)
+def test_raw_counts_are_refused_naming_the_step_to_put_first(simulated_session):
+    X, y = simulated_session(seed=0, n_repetitions=1)
     with pytest.raises(CalibrationError, match="put LinearFlexCalibrator .*before it|Put LinearFlexCalibrator"):
         ThumbContactCalibrator().fit(X, y)
     # Fingers in degrees but the thumb still in counts: the thumb column is named.
@@ -285,8 +285,8 @@ def test_a_missing_finger_column_is_refused():
 
 
 @pytest.fixture(scope="module")
-def session():
-    X, y = simulate_session(seed=0, n_repetitions=2)
+def session(simulated_session):
+    X, y = simulated_session(seed=0, n_repetitions=2)
     return X, y
 
 
@@ -322,8 +322,8 @@ def test_the_thumb_pipeline_closes_contacts_and_changes_only_the_thumb(session, 
         assert low <= out.loc[free, sensor].min() and out.loc[free, sensor].max() <= high
 
 
-def test_a_thumb_that_never_moved_keeps_the_two_point_thumb_or_is_refused():
-    X, y = simulate_session(seed=1, n_repetitions=1, still=THUMB)
+def test_a_thumb_that_never_moved_keeps_the_two_point_thumb_or_is_refused(simulated_session):
+    X, y = simulated_session(seed=1, n_repetitions=1, still=THUMB)
     pipe = comparison_pipelines(lut_resolution=16, include_thumb=True)["thumb"]
     with pytest.warns(CalibrationWarning) as record:
         pipe.fit(X, y)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_array_equal
 
-from glove_estimators import HandModel, comparison_pipelines, get_layout, simulate_session
+from glove_estimators import HandModel, comparison_pipelines, get_layout
 from glove_estimators.evaluation import RepetitionSplit, fitted_hand
 from glove_estimators.calibrators._thumb import PUBLISHED_THUMB_RANGES
 from glove_estimators.hand import FINGERS
@@ -39,9 +39,9 @@ def thumb_rmse(angles, y, rows):
 
 
 @pytest.fixture(scope="module", params=SEEDS, ids=lambda s: f"seed{s}")
-def held_out(request):
+def held_out(simulated_session, request):
     """Both pipelines fitted on two repetitions and applied to the third (RepetitionSplit's first fold)."""
-    X, y = simulate_session(seed=request.param, n_repetitions=3, physics=PHYSICS)
+    X, y = simulated_session(seed=request.param, n_repetitions=3, physics=PHYSICS)
     assert X.attrs["simulator"]["physics"] == PHYSICS
     train, test = next(RepetitionSplit(n_splits=3).split(X, y))
     pipelines = comparison_pipelines(lut_resolution=32, include_thumb=True)

@@ -15,7 +15,7 @@ import warnings
 import numpy as np
 import pytest
 
-from glove_estimators import HandModel, comparison_pipelines, get_layout, simulate_session
+from glove_estimators import HandModel, comparison_pipelines, get_layout
 from glove_estimators.calibrators import CalibrationWarning
 from glove_estimators.evaluation import RepetitionSplit
 from glove_estimators.hand import FINGERS
@@ -34,8 +34,8 @@ def runs_the_other_way(X, y, sensor):
 
 
 @pytest.fixture(scope="module", params=[REVERSED_GLOVE, PLAIN_GLOVE], ids=["reversed", "plain"])
-def fitted(request):
-    X, y = simulate_session(seed=request.param, n_repetitions=2, physics="v5")
+def fitted(simulated_session, request):
+    X, y = simulated_session(seed=request.param, n_repetitions=2, physics="v5")
     train, test = next(RepetitionSplit(n_splits=2).split(X, y))
     pipeline = comparison_pipelines(lut_resolution=16, include_thumb=True)["thumb"]
     with warnings.catch_warnings(record=True) as caught:

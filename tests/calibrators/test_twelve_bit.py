@@ -58,9 +58,9 @@ def without_attrs(X):
 # -- the simulator ---------------------------------------------------------------------
 
 
-def test_the_simulator_quantises_and_clips_in_twelve_bit_counts():
-    X8, _ = simulate_session("cyberglove_22", seed=5, n_repetitions=1)
-    X12, y12 = simulate_session("cyberglove3_22", seed=5, n_repetitions=1)
+def test_the_simulator_quantises_and_clips_in_twelve_bit_counts(simulated_session):
+    X8, _ = simulated_session("cyberglove_22", seed=5, n_repetitions=1)
+    X12, y12 = simulated_session("cyberglove3_22", seed=5, n_repetitions=1)
     assert X12.attrs["layout"] == "cyberglove3_22" and list(X12.columns) == list(X8.columns)
     counts = X12.to_numpy()
     assert counts.min() >= 1 and counts.max() <= 4095
@@ -235,10 +235,10 @@ def two_point_quantisation(pipeline, X, y):
     return bound
 
 
-def test_twelve_bit_accuracy_is_within_two_percent_of_the_same_session_at_eight_bits():
+def test_twelve_bit_accuracy_is_within_two_percent_of_the_same_session_at_eight_bits(simulated_session):
     rmse, floor = {}, {}
     for layout in ("cyberglove_22", "cyberglove3_22"):
-        X, y = simulate_session(layout, seed=0, n_repetitions=3)
+        X, y = simulated_session(layout, seed=0, n_repetitions=3)
         repetition = y["repetition"].to_numpy()
         train = (repetition < 2) & ~y["motion"].str.startswith("wedge").to_numpy()
         test = repetition == 2

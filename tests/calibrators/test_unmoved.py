@@ -9,7 +9,7 @@ from sklearn.model_selection import GroupKFold
 
 from glove_estimators import (
     CalibrationError, LinearAbductionCalibrator, LinearFlexCalibrator, RegressionCalibrator, comparison_pipelines,
-    get_layout, simulate_session,
+    get_layout,
 )
 from glove_estimators.calibrators import CalibrationWarning
 from glove_estimators.evaluation import RepetitionSplit
@@ -77,9 +77,9 @@ def test_every_comparison_pipeline_fits_every_fold_of_a_session_without_wrist_th
 
 
 @pytest.fixture(scope="module")
-def old_protocol_session():
+def old_protocol_session(simulated_session):
     """A recording without the thumb and wrist steps, like every recording made before them."""
-    X, y = simulate_session(seed=5, n_repetitions=5)
+    X, y = simulated_session(seed=5, n_repetitions=5)
     keep = ~y["motion"].isin(NEW_STEPS).to_numpy()
     return X[keep], y[keep]
 
@@ -123,8 +123,8 @@ def test_the_fallback_maps_the_median_to_the_flat_postures_own_nominal_angle(sti
     assert calib.points_["wrist_pitch"]["angles"] == [10.0]
 
 
-def test_a_fit_that_needs_no_fallback_warns_nothing():
-    X, y = simulate_session(seed=1, n_repetitions=1)
+def test_a_fit_that_needs_no_fallback_warns_nothing(simulated_session):
+    X, y = simulated_session(seed=1, n_repetitions=1)
     for calib in (LinearFlexCalibrator(), LinearAbductionCalibrator(), RegressionCalibrator()):
         assert fit_warning(calib, X, y) == [], type(calib).__name__
     # The thumb and wrist steps give those joints their two labelled points.
@@ -158,8 +158,8 @@ def test_raise_refuses_a_regression_with_no_spread_in_its_readings(still_session
         RegressionCalibrator(on_unmoved="raise", sensors=["palm_arch"]).fit(X, y)
 
 
-def test_raise_refuses_an_abduction_sensor_that_did_not_spread():
-    X, y = simulate_session(seed=0, n_repetitions=1, still=("middle_index_abduction",))
+def test_raise_refuses_an_abduction_sensor_that_did_not_spread(simulated_session):
+    X, y = simulated_session(seed=0, n_repetitions=1, still=("middle_index_abduction",))
     with pytest.raises(CalibrationError, match=r"'middle_index_abduction'.*'flat' and 'spread'.*record the "
                                                r"protocol step 'spread'"):
         LinearAbductionCalibrator(on_unmoved="raise").fit(X, y)
@@ -170,18 +170,18 @@ def test_raise_refuses_an_abduction_sensor_that_did_not_spread():
     assert calib.points_["ring_middle_abduction"]["source"] == "labels"
 
 
-def test_on_unmoved_is_validated():
-    X, y = simulate_session(seed=0, n_repetitions=1)
+def test_on_unmoved_is_validated(simulated_session):
+    X, y = simulated_session(seed=0, n_repetitions=1)
     with pytest.raises(ValueError, match="on_unmoved"):
         LinearFlexCalibrator(on_unmoved="ignore").fit(X, y)
 
 
 # -- thresholds mean the same joint motion on 8-bit and 12-bit gloves ------------------------
 
-def test_a_still_sensor_of_a_12_bit_glove_falls_back_as_on_an_8_bit_one():
+def test_a_still_sensor_of_a_12_bit_glove_falls_back_as_on_an_8_bit_one(simulated_session):
     # On a 12-bit glove the noise alone spans dozens of counts, far more than 5 reading steps.
     for layout in ("cyberglove_22", "5dt_16"):
-        X, y = simulate_session(layout, seed=0, n_repetitions=1, still=("wrist_pitch",))
+        X, y = simulated_session(layout, seed=0, n_repetitions=1, still=("wrist_pitch",))
         calib = LinearFlexCalibrator()
         caught = fit_warning(calib, X, None)
         assert len(caught) == 1, layout

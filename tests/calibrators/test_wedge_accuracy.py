@@ -11,7 +11,7 @@ import pytest
 
 from glove_estimators import (
     IsosurfaceAbductionCalibrator, LinearFlexCalibrator, RegressionCalibrator, comparison_pipelines,
-    make_calibration_pipeline, simulate_session,
+    make_calibration_pipeline,
 )
 from glove_estimators.evaluation import abduction_errors, calibrated_frame, pooled_rmse, without_measured_spread
 from glove_estimators.hand import PAIRS
@@ -45,10 +45,10 @@ def scores(X, y, train, test, labels, pipes):
 
 
 @pytest.fixture(scope="module")
-def ours():
+def ours(simulated_session):
     per_seed = []
     for seed in SEEDS:
-        X, y = simulate_session(seed=seed, n_repetitions=3, wedge_angles=(25.0, 12.5, 30.0), physics=PHYSICS)
+        X, y = simulated_session(seed=seed, n_repetitions=3, wedge_angles=(25.0, 12.5, 30.0), physics=PHYSICS)
         assert X.attrs["simulator"]["physics"] == PHYSICS
         wedge = y["motion"].isin(WEDGE_MOTIONS).to_numpy()
         train = (y["repetition"] <= 1).to_numpy() & (~wedge | (motion_angles(y) == 25.0))
@@ -59,10 +59,10 @@ def ours():
 
 
 @pytest.fixture(scope="module")
-def paper():
+def paper(simulated_session):
     per_seed = []
     for seed in SEEDS:
-        X, y = simulate_session(seed=seed, n_repetitions=3, physics=PHYSICS)
+        X, y = simulated_session(seed=seed, n_repetitions=3, physics=PHYSICS)
         train = (y["repetition"] <= 1).to_numpy() & ~y["motion"].isin(WEDGE_MOTIONS + TEST_MOTIONS).to_numpy()
         test = (y["repetition"] == 2).to_numpy()
         pipes = pipelines()
@@ -97,11 +97,11 @@ def test_the_paper_protocol_is_no_worse_than_before_on_the_zero_trajectories(pap
 
 
 @pytest.fixture(scope="module")
-def single_repetition():
+def single_repetition(simulated_session):
     """Per seed and pair, the zero-trajectory RMSE with ``zero_deep`` pooled in, fit on repetition 0 alone."""
     worst = {}
     for seed in SEEDS:
-        X, y = simulate_session(seed=seed, n_repetitions=3, physics=PHYSICS)
+        X, y = simulated_session(seed=seed, n_repetitions=3, physics=PHYSICS)
         train = (y["repetition"] == 0).to_numpy() & ~y["motion"].isin(WEDGE_MOTIONS + TEST_MOTIONS).to_numpy()
         test = (y["repetition"] > 0).to_numpy()
         for margin in (0.0, 0.1, DEFAULT_MARGIN):

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from glove_estimators import IsosurfaceAbductionCalibrator, simulate_session
+from glove_estimators import IsosurfaceAbductionCalibrator
 from glove_estimators.calibrators import CalibrationError, rezero
 from glove_estimators.calibrators._isosurface import DENOMINATOR_FLOOR
 from glove_estimators.io import LiveCalibrator
@@ -18,9 +18,9 @@ SENSORS = ["middle_index_abduction", "ring_middle_abduction", "pinky_ring_abduct
 
 
 @pytest.fixture(scope="module")
-def session():
+def session(simulated_session):
     # The physics the reference fit below was written on (the default then).
-    return simulate_session(seed=0, n_repetitions=1, physics="v2")
+    return simulated_session(seed=0, n_repetitions=1, physics="v2")
 
 
 @pytest.fixture(scope="module")
@@ -84,8 +84,8 @@ def test_wedge_does_not_read_the_spread_posture(session, wedge_fit):
         IsosurfaceAbductionCalibrator(lut_resolution=32, gain="spread").fit(X, unmeasured)
 
 
-def test_wedges_at_several_angles_are_refused_with_the_way_out():
-    X, y = simulate_session(seed=1, n_repetitions=1, wedge_angles=(25.0, 12.5))
+def test_wedges_at_several_angles_are_refused_with_the_way_out(simulated_session):
+    X, y = simulated_session(seed=1, n_repetitions=1, wedge_angles=(25.0, 12.5))
     with pytest.raises(CalibrationError, match=r"found 12.5, 25.*learned_wedge_deg=25"):
         IsosurfaceAbductionCalibrator(lut_resolution=16, gain="wedge").fit(X, y)
 

@@ -14,7 +14,7 @@ import re
 import numpy as np
 import pytest
 
-from glove_estimators import comparison_pipelines, load, save, simulate_session
+from glove_estimators import comparison_pipelines, load, save
 from glove_estimators.cli import main
 from glove_estimators.recordings import read_recording, write_recording
 
@@ -25,9 +25,9 @@ PYTHON_WORDS = re.compile(r"\b\w+=['\"\w{]|unexpected \w+Error")
 
 
 @pytest.fixture(scope="module")
-def files(tmp_path_factory):
+def files(simulated_session, tmp_path_factory):
     folder = tmp_path_factory.mktemp("angles")
-    X, y = simulate_session(seed=5, n_repetitions=2)
+    X, y = simulated_session(seed=5, n_repetitions=2)
     train = ~y["motion"].str.startswith("wedge").to_numpy()
     calibration = save(comparison_pipelines()["linear"].fit(X[train], y[train]), folder / "linear.skops")
     angles = load(calibration).transform(X)
@@ -157,8 +157,8 @@ OTHER_GLOVES = {"cyberglove3_22": "CyberGlove III, 22 sensors", "cyberglove_18":
 
 
 @pytest.fixture(scope="module")
-def other_gloves():
-    return {layout: simulate_session(layout=layout, seed=1, n_repetitions=1) for layout in OTHER_GLOVES}
+def other_gloves(simulated_session):
+    return {layout: simulated_session(layout=layout, seed=1, n_repetitions=1) for layout in OTHER_GLOVES}
 
 
 @pytest.mark.parametrize("layout", sorted(OTHER_GLOVES))

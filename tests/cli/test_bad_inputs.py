@@ -21,7 +21,7 @@ from sklearn.preprocessing import StandardScaler
 
 import glove_estimators
 import glove_estimators.cli as cli
-from glove_estimators import comparison_pipelines, save, simulate_session
+from glove_estimators import comparison_pipelines, save
 from glove_estimators._persistence import FILE_FORMAT, FORMAT_VERSION
 from glove_estimators.cli import main
 from glove_estimators.recordings import write_recording
@@ -31,10 +31,10 @@ COMMANDS = {"demo", "record", "fit", "apply", "stream", "rezero", "inspect", "co
 
 
 @pytest.fixture(scope="module")
-def files(tmp_path_factory):
+def files(simulated_session, tmp_path_factory):
     """Good and bad files, by name: the good ones written by the library, the bad ones made from them."""
     folder = tmp_path_factory.mktemp("inputs")
-    X, y = simulate_session(seed=3, n_repetitions=2)
+    X, y = simulated_session(seed=3, n_repetitions=2)
     session = write_recording(folder / "session.csv", X, y)
     train = ~y["motion"].str.startswith("wedge")
     paths = {

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from glove_estimators import load, simulate_session
+from glove_estimators import load
 from glove_estimators.cli import build_parser, main
 from glove_estimators.recordings import read_recording, write_recording
 
@@ -24,8 +24,8 @@ def test_every_command_has_help(command, capsys):
 
 
 @pytest.fixture(scope="module")
-def recording(tmp_path_factory):
-    X, y = simulate_session(seed=5, n_repetitions=2)
+def recording(simulated_session, tmp_path_factory):
+    X, y = simulated_session(seed=5, n_repetitions=2)
     return write_recording(tmp_path_factory.mktemp("rec") / "session.csv", X, y)
 
 
@@ -103,11 +103,11 @@ def test_rezero_reports_the_drift_and_updates_the_file(recording, linear_calibra
     assert abs(load(linear_calibration).transform(flat)["index_mpj"].median()) > 1.0
 
 
-def test_failures_exit_1_with_a_message(tmp_path, capsys):
+def test_failures_exit_1_with_a_message(simulated_session, tmp_path, capsys):
     assert main(["inspect", str(tmp_path / "missing.skops")]) == 1
     assert "no such file" in capsys.readouterr().err
     unlabelled = tmp_path / "unlabelled.csv"
-    X, _ = simulate_session(seed=0, n_repetitions=1)
+    X, _ = simulated_session(seed=0, n_repetitions=1)
     write_recording(unlabelled, X)
     assert main(["fit", str(unlabelled), "-o", str(tmp_path / "c.skops")]) == 1
     assert "has no labels" in capsys.readouterr().err

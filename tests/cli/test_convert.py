@@ -70,10 +70,10 @@ def test_a_conversion_that_cannot_be_done_is_one_line(files, tmp_path, capsys, a
     assert err[-1].startswith("glove-calibrate convert: error: ") and words in err[-1]
 
 
-def test_the_isosurface_is_refused_with_what_to_write_instead(tmp_path, capsys):
+def test_the_isosurface_is_refused_with_what_to_write_instead(simulated_session, tmp_path, capsys):
     from glove_estimators import comparison_pipelines, save, simulate_session
 
-    X, y = simulate_session(seed=2, n_repetitions=1)
+    X, y = simulated_session(seed=2, n_repetitions=1)
     path = save(comparison_pipelines(lut_resolution=16)["isosurface"].fit(X, y), tmp_path / "iso.skops")
     assert main(["convert", str(path), str(tmp_path / "iso.xml")]) == 1
     err = capsys.readouterr().err

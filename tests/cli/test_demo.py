@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from glove_estimators import load, plotting, simulate_session
+from glove_estimators import load, plotting
 from glove_estimators.cli import main
 from glove_estimators.cli._demo import LEARNED_WEDGE_DEG, WEDGE_ANGLES, run_demo, summary_table
 from glove_estimators.evaluation import pooled_mean_gap
@@ -128,11 +128,11 @@ def test_the_log_is_a_few_lines_per_stage_and_warns_of_nothing(demo_run):
     assert not [line for line in lines if "warning" in line], lines
 
 
-def test_the_paper_protocol_alone(tmp_path, capsys):
+def test_the_paper_protocol_alone(simulated_session, tmp_path, capsys):
     sessions = {}
 
     def simulated(layout, seed, n_repetitions, wedge_angles):
-        X, y = simulate_session(layout, seed=seed, n_repetitions=n_repetitions, wedge_angles=wedge_angles)
+        X, y = simulated_session(layout, seed=seed, n_repetitions=n_repetitions, wedge_angles=wedge_angles)
         sessions["angles"] = wedge_angles
         return X, y.drop(columns=[c for c in y.columns if c.startswith("true_")])
 

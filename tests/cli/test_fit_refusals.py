@@ -9,7 +9,7 @@ fits failed" with a flattened traceback, serially and with ``--jobs 2``.
 import pytest
 from sklearn.model_selection import cross_validate
 
-from glove_estimators import comparison_pipelines, simulate_session
+from glove_estimators import comparison_pipelines
 from glove_estimators.calibrators import CalibrationError
 from glove_estimators.cli import main
 from glove_estimators.cli._commands import CV_SCORER
@@ -20,8 +20,8 @@ FAILURE = 1
 
 
 @pytest.fixture(scope="module")
-def session():
-    return simulate_session(seed=3, n_repetitions=2)
+def session(simulated_session):
+    return simulated_session(seed=3, n_repetitions=2)
 
 
 def without(motions, pair=None):

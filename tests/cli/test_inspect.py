@@ -6,7 +6,7 @@ import shutil
 import numpy as np
 import pytest
 
-from glove_estimators import comparison_pipelines, save, simulate_session
+from glove_estimators import comparison_pipelines, save
 from glove_estimators.cli import main
 from glove_estimators.recordings import write_recording
 
@@ -37,8 +37,8 @@ def table_rows(text, header_word):
 
 
 @pytest.fixture(scope="module")
-def session(tmp_path_factory):
-    X, y = simulate_session(seed=2, n_repetitions=3)
+def session(simulated_session, tmp_path_factory):
+    X, y = simulated_session(seed=2, n_repetitions=3)
     return X, y, write_recording(tmp_path_factory.mktemp("inspect") / "session.csv", X, y)
 
 
@@ -209,8 +209,8 @@ def test_a_vendor_log_cut_short_gets_one_line(shared_data, tmp_path, capsys):
     assert err.count("\n") == 1 and err.startswith("glove-calibrate inspect: error: ") and "cut.txt" in err
 
 
-def test_a_csv_of_twelve_bit_counts_reads_as_the_cyberglove_iii(tmp_path, capsys):
-    X, _ = simulate_session("cyberglove3_22", seed=1, n_repetitions=1)
+def test_a_csv_of_twelve_bit_counts_reads_as_the_cyberglove_iii(simulated_session, tmp_path, capsys):
+    X, _ = simulated_session("cyberglove3_22", seed=1, n_repetitions=1)
     path = tmp_path / "counts.csv"
     X.iloc[:300].to_csv(path)
     status, out, err = inspect(path, capsys)
@@ -218,13 +218,13 @@ def test_a_csv_of_twelve_bit_counts_reads_as_the_cyberglove_iii(tmp_path, capsys
     assert "cyberglove3_22" in field(out, "layout")
 
 
-def test_a_cyberglove3_recording_reports_the_frames_its_line_dropped(tmp_path, capsys):
+def test_a_cyberglove3_recording_reports_the_frames_its_line_dropped(simulated_session, tmp_path, capsys):
     """record numbers the frames it received, so the gaps cannot show a drop: inspect says what the line lost."""
     from glove_estimators.cli._record import guided_recording, protocol_steps
     from glove_estimators.io import CyberGlove3Source, FaultConfig, GloveEmulator
 
     steps = protocol_steps(1, motions=("flat", "fist", "spread"))
-    frames, _ = simulate_session(layout="cyberglove3_22", seed=1, n_repetitions=1)
+    frames, _ = simulated_session(layout="cyberglove3_22", seed=1, n_repetitions=1)
     with GloveEmulator("cyberglove3_22", frames=frames, time_scale=20, faults=FaultConfig(drop_rate=0.05),
                        seed=3) as glove, CyberGlove3Source(glove.url) as source:
         X, y = guided_recording(source, steps, quiet=True)

@@ -4,7 +4,6 @@ import shutil
 
 import pytest
 
-from glove_estimators import simulate_session
 from glove_estimators.cli import main
 from glove_estimators.protocol import FINGER_SPREAD_LABELS
 from glove_estimators.recordings import write_recording
@@ -38,8 +37,9 @@ def test_record_refuses_an_implausible_angle_option_before_opening_the_glove(tmp
     assert not out.exists()
 
 
-def test_fit_refuses_a_recording_whose_label_is_implausible_naming_its_line_and_column(tmp_path, capsys):
-    X, y = simulate_session(seed=1, n_repetitions=2)
+def test_fit_refuses_a_recording_whose_label_is_implausible_naming_its_line_and_column(simulated_session, tmp_path,
+                                                                                       capsys):
+    X, y = simulated_session(seed=1, n_repetitions=2)
     good = write_recording(tmp_path / "good.csv", X, y)
     lines = good.read_text(encoding="utf-8").splitlines()
     column = lines[0].split(",").index("nominal_ring_middle_abduction")

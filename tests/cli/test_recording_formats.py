@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from glove_estimators import comparison_pipelines, load, save, simulate_session
+from glove_estimators import comparison_pipelines, load, save
 from glove_estimators.cli import main
 from glove_estimators.recordings import RecordingError, read_recording, write_recording
 
@@ -21,9 +21,9 @@ USAGE, FAILURE = 2, 1
 
 
 @pytest.fixture(scope="module")
-def files(tmp_path_factory):
+def files(simulated_session, tmp_path_factory):
     folder = tmp_path_factory.mktemp("formats")
-    X, y = simulate_session(seed=5, n_repetitions=2)
+    X, y = simulated_session(seed=5, n_repetitions=2)
     train = ~y["motion"].str.startswith("wedge").to_numpy()
     paths = {
         "folder": folder,

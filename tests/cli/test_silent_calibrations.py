@@ -14,7 +14,7 @@ import importlib.util
 import numpy as np
 import pytest
 
-from glove_estimators import comparison_pipelines, load, save, simulate_session
+from glove_estimators import comparison_pipelines, load, save
 from glove_estimators.calibrators import rezero
 from glove_estimators.cli import main
 from glove_estimators.cli._commands import MAX_FLAT_SPREAD_FRACTION
@@ -27,8 +27,8 @@ needs_pyarrow = pytest.mark.skipif(importlib.util.find_spec("pyarrow") is None, 
 
 
 @pytest.fixture(scope="module")
-def session():
-    return simulate_session(seed=5, n_repetitions=2)
+def session(simulated_session):
+    return simulated_session(seed=5, n_repetitions=2)
 
 
 @pytest.fixture(scope="module")

@@ -6,15 +6,15 @@ import io
 import numpy as np
 import pytest
 
-from glove_estimators import load, simulate_session
+from glove_estimators import load
 from glove_estimators.cli import main
 from glove_estimators.protocol import CONTACT_MOTIONS
 from glove_estimators.recordings import read_recording, write_recording
 
 
 @pytest.fixture(scope="module")
-def session(tmp_path_factory):
-    X, y = simulate_session(seed=11, n_repetitions=2)
+def session(simulated_session, tmp_path_factory):
+    X, y = simulated_session(seed=11, n_repetitions=2)
     return write_recording(tmp_path_factory.mktemp("thumb") / "session.csv", X, y)
 
 

@@ -5,7 +5,7 @@ import argparse
 import numpy as np
 import pytest
 
-from glove_estimators import load, simulate_session
+from glove_estimators import load
 from glove_estimators.cli import main
 from glove_estimators.cli._commands import UsageError, resolve_protocol, training_rows
 from glove_estimators.cli._record import spread_degrees
@@ -16,8 +16,8 @@ SENSORS = ["middle_index_abduction", "ring_middle_abduction", "pinky_ring_abduct
 
 
 @pytest.fixture(scope="module")
-def recording(tmp_path_factory):
-    X, y = simulate_session(seed=6, n_repetitions=2)
+def recording(simulated_session, tmp_path_factory):
+    X, y = simulated_session(seed=6, n_repetitions=2)
     y.loc[select(y, "spread"), SENSORS] = np.nan  # as record writes it without --spread-deg
     return write_recording(tmp_path_factory.mktemp("rec") / "session.csv", X, y)
 
@@ -35,8 +35,8 @@ def test_fit_paper_protocol_needs_the_measured_spread(recording, tmp_path, capsy
     assert "spread" in capsys.readouterr().err
 
 
-def test_protocol_resolution_and_training_rows():
-    _, y = simulate_session(seed=1, n_repetitions=1, wedge_angles=(25.0, 12.5), physics="v3")
+def test_protocol_resolution_and_training_rows(simulated_session):
+    _, y = simulated_session(seed=1, n_repetitions=1, wedge_angles=(25.0, 12.5), physics="v3")
     assert resolve_protocol(y, "auto") == ("paper", None)
     with pytest.raises(UsageError, match="at one labelled angle"):
         resolve_protocol(y, "ours")
@@ -79,8 +79,8 @@ def test_record_leaves_the_spread_unknown_unless_given(tmp_path, capsys):
     assert y.loc[select(y, "spread"), SENSORS].iloc[0].tolist() == [28.0, 19.0, 27.0]
 
 
-def test_fit_learns_the_wedge_angle_it_is_told_and_tests_the_others(tmp_path, capsys):
-    X, y = simulate_session(seed=6, n_repetitions=2, wedge_angles=(12.5, 25.0), physics="v2")
+def test_fit_learns_the_wedge_angle_it_is_told_and_tests_the_others(simulated_session, tmp_path, capsys):
+    X, y = simulated_session(seed=6, n_repetitions=2, wedge_angles=(12.5, 25.0), physics="v2")
     y.loc[select(y, "spread"), SENSORS] = np.nan
     recording = write_recording(tmp_path / "two_angles.csv", X, y)
     output = tmp_path / "ours.skops"

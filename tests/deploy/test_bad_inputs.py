@@ -22,7 +22,7 @@ from sklearn.preprocessing import FunctionTransformer, StandardScaler
 
 from glove_estimators import (
     CYBERGLOVE_22, CalibrationFileError, GloveLayout, LinearFlexCalibrator, comparison_pipelines, get_layout, load,
-    save, simulate_session,
+    save,
 )
 from glove_estimators._persistence import FILE_FORMAT, FORMAT_VERSION
 
@@ -30,8 +30,8 @@ DATA = Path(__file__).parent / "data"
 
 
 @pytest.fixture(scope="module")
-def session():
-    return simulate_session(seed=4, n_repetitions=1)
+def session(simulated_session):
+    return simulated_session(seed=4, n_repetitions=1)
 
 
 @pytest.fixture(scope="module")

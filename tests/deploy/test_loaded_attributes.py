@@ -18,17 +18,15 @@ import skops.io as sio
 import sklearn
 
 import glove_estimators
-from glove_estimators import (
-    CalibrationFileError, LinearMapCalibrator, comparison_pipelines, load, save, simulate_session,
-)
+from glove_estimators import CalibrationFileError, LinearMapCalibrator, comparison_pipelines, load, save
 from glove_estimators._persistence import FILE_FORMAT, FORMAT_VERSION, TRUSTED_ESTIMATORS
 from glove_estimators.hand import LAYOUTS
 
 
 @pytest.fixture(scope="module")
-def fitted():
+def fitted(simulated_session):
     """One fitted step of every trusted estimator, by class name (the isosurface with wedge surfaces)."""
-    X, y = simulate_session(seed=0, n_repetitions=1)
+    X, y = simulated_session(seed=0, n_repetitions=1)
     pipelines = comparison_pipelines(lut_resolution=6, include_thumb=True)
     steps = {}
     for name in ("linear", "regression", "thumb"):

@@ -9,14 +9,14 @@ import numpy as np
 import pytest
 import skops.io as sio
 
-from glove_estimators import CalibrationFileError, comparison_pipelines, load, save, simulate_session
+from glove_estimators import CalibrationFileError, comparison_pipelines, load, save
 from glove_estimators._persistence import TRUSTED_ESTIMATORS
 from glove_estimators.utils import all_estimators
 
 
 @pytest.fixture(scope="module")
-def session():
-    return simulate_session(seed=4, n_repetitions=1)
+def session(simulated_session):
+    return simulated_session(seed=4, n_repetitions=1)
 
 
 @pytest.fixture(scope="module")

@@ -4,15 +4,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from glove_estimators import (
-    LinearAbductionCalibrator, LinearFlexCalibrator, make_calibration_pipeline, simulate_session,
-)
+from glove_estimators import LinearAbductionCalibrator, LinearFlexCalibrator, make_calibration_pipeline
 from glove_estimators.evaluation import FoldFit, RepetitionSplit, calibrated_frame, compare, held_out_angles
 
 
 @pytest.fixture(scope="module")
-def session():
-    return simulate_session(seed=2, n_repetitions=2, physics="v2")
+def session(simulated_session):
+    return simulated_session(seed=2, n_repetitions=2, physics="v2")
 
 
 def _flex():

@@ -11,7 +11,7 @@ from sklearn.model_selection import cross_validate
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import FunctionTransformer
 
-from glove_estimators import HandModel, comparison_pipelines, simulate_session
+from glove_estimators import HandModel, comparison_pipelines
 from glove_estimators.evaluation import (
     CalibrationScorer, RepetitionSplit, calibrated_frame, compare, contact_gaps, fitted_hand, get_scorer,
     get_scorer_names, pooled_mean_gap,
@@ -239,8 +239,8 @@ def test_the_scorers_are_registered_and_work_in_cross_validate_with_nan():
     assert np.allclose(scores["test_pinch_ring"], -5.0, atol=1e-5)
 
 
-def test_a_simulated_session_without_ground_truth_is_scored_and_compared():
-    X, y = simulate_session(seed=1, n_repetitions=2)
+def test_a_simulated_session_without_ground_truth_is_scored_and_compared(simulated_session):
+    X, y = simulated_session(seed=1, n_repetitions=2)
     real = y.drop(columns=[c for c in y.columns if c.startswith("true_")])
     pipelines = comparison_pipelines(lut_resolution=16)
     table, gaps = compare(pipelines, X, real, cv=RepetitionSplit(2), return_contact_gaps=True)

@@ -15,7 +15,7 @@ import glove_estimators.evaluation as evaluation
 import glove_estimators.plotting as plotting
 import glove_estimators.protocol as protocol
 import glove_estimators.scale_out as scale_out
-from glove_estimators import comparison_pipelines, simulate_session
+from glove_estimators import comparison_pipelines
 from glove_estimators.evaluation import (
     RepetitionSplit, abduction_errors, angle_masks, compare, contact_gaps, coupling_table, get_scorer,
     paper_coupling_comparison, reference_angles, sensor_workspace, signed_abduction_error, without_measured_spread,
@@ -32,8 +32,8 @@ TAKE_ANY_Y = {"check_labels", "require_labels", "has_labels", "recording_handedn
 
 
 @pytest.fixture(scope="module")
-def fitted():
-    X, y = simulate_session(seed=0, n_repetitions=2)
+def fitted(simulated_session):
+    X, y = simulated_session(seed=0, n_repetitions=2)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         pipelines = {name: pipe.fit(X, y) for name, pipe in comparison_pipelines(lut_resolution=8).items()}

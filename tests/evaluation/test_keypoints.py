@@ -4,14 +4,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from glove_estimators import calibrated_pose, comparison_pipelines, simulate_session
+from glove_estimators import calibrated_pose, comparison_pipelines
 from glove_estimators.evaluation import contact_gaps, fitted_hand
 from glove_estimators.hand import KEYPOINT_NAMES
 
 
 @pytest.fixture(scope="module")
-def thumb():
-    X, y = simulate_session(seed=1, n_repetitions=1)
+def thumb(simulated_session):
+    X, y = simulated_session(seed=1, n_repetitions=1)
     return comparison_pipelines(lut_resolution=16, include_thumb=True)["thumb"].fit(X, y), X, y
 
 
@@ -42,18 +42,18 @@ def test_the_keypoints_are_drawn_in_the_fitted_hand_not_the_default_one(thumb):
     assert not np.allclose(hand._links("index"), np.array([46.6, 27.2, 18.4]))  # the thumb step's hand scaled the links
 
 
-def test_a_left_recording_gives_left_hand_keypoints():
-    X, y = simulate_session(seed=0, n_repetitions=1, handedness="left")
+def test_a_left_recording_gives_left_hand_keypoints(simulated_session):
+    X, y = simulated_session(seed=0, n_repetitions=1, handedness="left")
     calib = comparison_pipelines()["linear"].fit(X, y)
     points = calibrated_pose(calib, X.iloc[:5]).keypoints()
     assert (points[:, KEYPOINT_NAMES.index("index_mcp"), 1] < points[:, KEYPOINT_NAMES.index("pinky_mcp"), 1]).all()
 
 
-def test_a_map_to_other_programs_dofs_has_no_keypoints():
+def test_a_map_to_other_programs_dofs_has_no_keypoints(simulated_session):
     from glove_estimators import LinearMapCalibrator
 
     X = pd.DataFrame(np.random.default_rng(0).uniform(50, 200, (30, 22)),
-                     columns=simulate_session(seed=0, n_repetitions=1)[0].columns)
+                     columns=simulated_session(seed=0, n_repetitions=1)[0].columns)
     graspit_like = LinearMapCalibrator().set_output(transform="pandas").fit(
         X, pd.DataFrame({"d0": X["index_mpj"] * 0.5, "d1": X["ring_mpj"]}))
     with pytest.raises(ValueError, match="none of the hand model's angles"):

@@ -8,7 +8,7 @@ output of the step before it, and, when the steps give arrays (no
 import numpy as np
 import pytest
 
-from glove_estimators import comparison_pipelines, read_recording, simulate_session, write_recording
+from glove_estimators import comparison_pipelines, read_recording, write_recording
 from glove_estimators.calibrators import transform_in_chunks
 from glove_estimators.evaluation import contact_gaps, fitted_hand, recording_handedness
 from glove_estimators.plotting import plot_thumb_contacts
@@ -25,8 +25,8 @@ def _pipelines():
 
 
 @pytest.fixture(scope="module")
-def left_session():
-    return simulate_session(seed=5, n_repetitions=1, handedness="left")
+def left_session(simulated_session):
+    return simulated_session(seed=5, n_repetitions=1, handedness="left")
 
 
 @pytest.fixture(scope="module")

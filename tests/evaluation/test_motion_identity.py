@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from glove_estimators import RegressionCalibrator, simulate_session
+from glove_estimators import RegressionCalibrator
 from glove_estimators.calibrators._linear import _equal_motion_weights
 from glove_estimators.evaluation import RepetitionSplit, abduction_errors, calibrated_frame, compare
 from glove_estimators.protocol import WEDGE_MOTIONS, ZERO_MOTIONS, motion_groups, select
@@ -13,8 +13,8 @@ ANGLES = (25.0, 12.5, 30.0)
 
 
 @pytest.fixture(scope="module")
-def session():
-    return simulate_session(seed=3, n_repetitions=2, wedge_angles=ANGLES)
+def session(simulated_session):
+    return simulated_session(seed=3, n_repetitions=2, wedge_angles=ANGLES)
 
 
 def test_each_wedge_angle_is_its_own_motion(session):

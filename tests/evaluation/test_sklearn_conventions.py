@@ -5,13 +5,13 @@ import pytest
 from sklearn.model_selection import GridSearchCV, cross_val_score, cross_validate
 from sklearn.utils._param_validation import InvalidParameterError
 
-from glove_estimators import comparison_pipelines, simulate_session
+from glove_estimators import comparison_pipelines
 from glove_estimators.evaluation import RepetitionSplit, get_scorer, get_scorer_names, make_scorers
 
 
 @pytest.fixture(scope="module")
-def session():
-    return simulate_session(seed=3, n_repetitions=2)
+def session(simulated_session):
+    return simulated_session(seed=3, n_repetitions=2)
 
 
 def _pipeline():
@@ -49,8 +49,8 @@ def test_sklearn_takes_only_its_own_names_as_strings(session):
         cross_val_score(_pipeline(), X, y, cv=RepetitionSplit(2), scoring="neg_zero_abduction_rmse")
 
 
-def test_sklearn_s_cv_k_on_a_recording_is_told_to_split_by_repetition():
-    X, y = simulate_session(seed=3, n_repetitions=1)
+def test_sklearn_s_cv_k_on_a_recording_is_told_to_split_by_repetition(simulated_session):
+    X, y = simulated_session(seed=3, n_repetitions=1)
     with pytest.raises(Exception, match=r"split by repetition instead \(cv=RepetitionSplit\(\.\.\.\)"):
         cross_val_score(_pipeline(), X, y, cv=3, scoring=get_scorer("neg_zero_abduction_rmse"),
                         error_score="raise")

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from glove_estimators.interop import SHADOW_JOINT_NAMES
 from glove_estimators import (
     CalibrationFileError, CalibrationWarning, LinearFlexCalibrator, LinearMapCalibrator, comparison_pipelines,
-    export_calibration, import_calibration, make_calibration_pipeline, simulate_session,
+    export_calibration, import_calibration, make_calibration_pipeline,
 )
 
 REAL = ["shadow_cyberglove.cal", "shadow_right_cyberglove.yaml", "kit_GloveCalibrationRight.cal",
@@ -142,8 +142,8 @@ def test_any_text_is_read_or_refused_with_a_calibration_file_error(tmp_path, tex
 # -- calibrations a format cannot hold -------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
-def session():
-    return simulate_session(seed=5, n_repetitions=1)
+def session(simulated_session):
+    return simulated_session(seed=5, n_repetitions=1)
 
 
 @pytest.fixture(scope="module")

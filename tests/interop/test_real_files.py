@@ -170,10 +170,10 @@ def test_an_imported_calibration_saves_and_loads_with_its_metadata(files, tmp_pa
     np.testing.assert_array_equal(loaded.transform(counts).to_numpy(), calib.transform(counts).to_numpy())
 
 
-def test_imported_steps_hold_the_attributes_a_fit_sets(files):
+def test_imported_steps_hold_the_attributes_a_fit_sets(simulated_session, files):
     from glove_estimators import simulate_session
 
-    X, y = simulate_session(seed=0, n_repetitions=1)
+    X, y = simulated_session(seed=0, n_repetitions=1)
     calib = imported(files / "kit_GloveCalibrationRight.cal")
     for step, cls in zip(calib, (LinearFlexCalibrator, LinearAbductionCalibrator), strict=True):
         fitted = cls().fit(X, y)

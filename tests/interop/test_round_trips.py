@@ -25,7 +25,7 @@ import pytest
 
 from glove_estimators import (
     CYBERGLOVE_22, CalibrationWarning, LinearMapCalibrator, comparison_pipelines, export_calibration,
-    import_calibration, simulate_session,
+    import_calibration,
 )
 from glove_estimators.interop import KIT_LINE_SENSORS, SHADOW_JOINT_NAMES
 
@@ -65,8 +65,8 @@ def graspit_reading(text, counts):
 
 
 @pytest.fixture(scope="module")
-def fitted_linear():
-    X, y = simulate_session(seed=3, n_repetitions=1)
+def fitted_linear(simulated_session):
+    X, y = simulated_session(seed=3, n_repetitions=1)
     return comparison_pipelines()["linear"].fit(X, y), X
 
 

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from glove_estimators import MissingExtraError, comparison_pipelines, simulate_session
+from glove_estimators import MissingExtraError, comparison_pipelines
 from glove_estimators.maths import (
     LOOKUP_BACKENDS, OUT_OF_DOMAIN_MODES, bilinear_coefficients, lookup_backend, lut_lookup, lut_lookup_point,
     numba_available, set_lookup_backend,
@@ -115,8 +115,8 @@ def test_a_long_recording_is_the_same_on_both_backends():
 
 @needs_numba
 @pytest.mark.parametrize("dtype", [np.float64, np.float32])
-def test_calibrated_recording_is_the_same_on_both_backends(dtype):
-    X, y = simulate_session(seed=3, n_repetitions=1)
+def test_calibrated_recording_is_the_same_on_both_backends(simulated_session, dtype):
+    X, y = simulated_session(seed=3, n_repetitions=1)
     pipe = comparison_pipelines(lut_resolution=32)["isosurface"].fit(X, y)
     frame = X.astype(dtype)
     numpy = np.asarray(_transform_with("numpy", pipe, frame))

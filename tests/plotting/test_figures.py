@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 from matplotlib.image import imread
 
-from glove_estimators import MissingExtraError, comparison_pipelines, simulate_session
+from glove_estimators import MissingExtraError, comparison_pipelines
 from glove_estimators.evaluation import calibrated_frame
 from glove_estimators.plotting import (
     plot_abduction_traces, plot_coupling_tables, plot_hand_postures, plot_isosurface, plot_regression_fit,
@@ -21,8 +21,8 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.fixture(scope="module")
-def session():
-    X, y = simulate_session(seed=0, n_repetitions=1)
+def session(simulated_session):
+    X, y = simulated_session(seed=0, n_repetitions=1)
     # One repetition: train on everything but the unlearned wedges, as RepetitionSplit would.
     train = np.flatnonzero(~np.isin(y["motion"], WEDGES))
     fitted = {name: pipe.fit(X.iloc[train], y.iloc[train])

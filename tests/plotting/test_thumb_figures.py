@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 from matplotlib.image import imread
 
-from glove_estimators import HandModel, comparison_pipelines, simulate_session
+from glove_estimators import HandModel, comparison_pipelines
 from glove_estimators.evaluation import RepetitionSplit, calibrated_frame, compare, contact_gaps
 from glove_estimators.hand import FINGERS
 from glove_estimators.plotting import plot_contact_gaps, plot_thumb_contacts, save_figure
@@ -16,9 +16,9 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.fixture(scope="module")
-def session():
+def session(simulated_session):
     # Physics v2 records no pinch steps: the refusal and "no frames" cases below need a session without them.
-    X, y = simulate_session(seed=2, n_repetitions=2, physics="v2")
+    X, y = simulated_session(seed=2, n_repetitions=2, physics="v2")
     pipelines = {name: pipe for name, pipe in comparison_pipelines().items() if name in ("linear", "regression")}
     train, test = next(RepetitionSplit(2).split(X, y))
     fitted = {name: pipe.fit(X.iloc[train], y.iloc[train]) for name, pipe in pipelines.items()}

@@ -5,13 +5,13 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from glove_estimators import IsosurfaceAbductionCalibrator, simulate_session
+from glove_estimators import IsosurfaceAbductionCalibrator
 from glove_estimators.plotting import plot_gain, plot_isosurface
 
 
 @pytest.fixture(scope="module")
-def fitted():
-    X, y = simulate_session(seed=0, n_repetitions=1)
+def fitted(simulated_session):
+    X, y = simulated_session(seed=0, n_repetitions=1)
     return X, y, IsosurfaceAbductionCalibrator(lut_resolution=16, gain="wedge").fit(X, y)
 
 

@@ -16,8 +16,8 @@ from glove_estimators.protocol import (
 
 
 @pytest.fixture(scope="module")
-def session():
-    return simulate_session(seed=0, n_repetitions=1)
+def session(simulated_session):
+    return simulated_session(seed=0, n_repetitions=1)
 
 
 def test_every_joint_has_a_label_range_that_holds_its_static_constraint_and_every_protocol_label():

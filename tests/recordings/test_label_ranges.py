@@ -5,13 +5,13 @@ import shutil
 import numpy as np
 import pytest
 
-from glove_estimators import RecordingError, read_recording, simulate_session, write_recording
+from glove_estimators import RecordingError, read_recording, write_recording
 from glove_estimators.protocol import NOMINAL_ANGLE_RANGES, select
 
 
 @pytest.fixture(scope="module")
-def session():
-    return simulate_session(seed=2, n_repetitions=1)
+def session(simulated_session):
+    return simulated_session(seed=2, n_repetitions=1)
 
 
 @pytest.fixture(scope="module")
