@@ -57,14 +57,22 @@ def touching_pose(hand, finger, rng):
     bounds = np.array([limit(n) for n in names])
     start = rng.uniform(bounds[:, 0] + 0.25 * np.ptp(bounds, axis=1), bounds[:, 1] - 0.25 * np.ptp(bounds, axis=1))
 
-    def miss(v):  # thumb_tip_gap: forward_kinematics' tips to the bit, from the two chains only
-        gap = hand.thumb_tip_gap(dict(zip(names, v[:, None], strict=True)), finger)[0]
-        return np.concatenate([gap, 1e-3 * (v - start)])
+    def gaps(points):  # thumb_tip_gap: forward_kinematics' tips to the bit, from the two chains only
+        return hand.thumb_tip_gap(dict(zip(names, points.T, strict=True)), finger)
 
-    fit = least_squares(miss, start, bounds=(bounds[:, 0], bounds[:, 1]))
+    def gap_jacobian(v):
+        """The forward-difference Jacobian of the gap, its 7 steps in one call (each step away from a bound)."""
+        step = np.sqrt(np.finfo(float).eps) * np.maximum(1.0, np.abs(v))
+        step = np.where(v + step > bounds[:, 1], -step, step)
+        g = gaps(np.vstack([v, v + np.diag(step)]))
+        return (g[1:] - g[0]).T / step
+
+    pull = 1e-3 * np.eye(len(names))
+    fit = least_squares(lambda v: np.concatenate([gaps(v[None])[0], 1e-3 * (v - start)]), start,
+                        jac=lambda v: np.vstack([gap_jacobian(v), pull]), bounds=(bounds[:, 0], bounds[:, 1]))
     # Then without the pull towards the start, so that the tips meet to rounding.
-    fit = least_squares(lambda v: miss(v)[:3], fit.x, bounds=(bounds[:, 0], bounds[:, 1]), xtol=1e-12, ftol=1e-12,
-                        gtol=1e-12)
+    fit = least_squares(lambda v: gaps(v[None])[0], fit.x, jac=gap_jacobian, bounds=(bounds[:, 0], bounds[:, 1]),
+                        xtol=1e-12, ftol=1e-12, gtol=1e-12)
     pose = dict(zip(names, fit.x, strict=True))
     return {**pose, f"{finger}_dij": DIJ_PER_PIJ * pose[f"{finger}_pij"]}
 
