@@ -20,7 +20,8 @@ def fitted(simulated_session):
 @pytest.mark.parametrize("chunk_rows", [1, 997, 10**6])
 def test_chunked_equals_plain_transform(fitted, method, chunk_rows):
     X, pipes = fitted
-    part = X.iloc[:3000]
+    # One row at a time is a transform per row: 250 rows from across the session, not 3,000 in a row (7 s).
+    part = X.iloc[::len(X) // 250][:250] if chunk_rows == 1 else X.iloc[:3000]
     pd.testing.assert_frame_equal(transform_in_chunks(pipes[method], part, chunk_rows), pipes[method].transform(part))
 
 
