@@ -216,15 +216,14 @@ LAYOUTS = ("cyberglove_22", "5dt_16")
 
 
 @pytest.fixture(scope="module")
-def sessions(simulated_recording):
+def sessions():
     out = {}
     for layout in LAYOUTS:
         for hand in ("right", "left"):
             for seed in SEEDS:
                 sim = GloveSimulator(layout, hand, seed=seed, physics="v5")
                 motions = ("flat", "fist", "free") + CONTACT_MOTIONS
-                out[layout, hand, seed] = sim, simulated_recording(layout, hand, seed=seed, physics="v5",
-                                                                   n_repetitions=1, include=motions)
+                out[layout, hand, seed] = sim, sim.record_session(n_repetitions=1, include=motions)
     return out
 
 
