@@ -67,9 +67,10 @@ def touching_pose(hand, finger, rng):
         g = gaps(np.vstack([v, v + np.diag(step)]))
         return (g[1:] - g[0]).T / step
 
-    pull = 1e-3 * np.eye(len(names))
-    fit = least_squares(lambda v: np.concatenate([gaps(v[None])[0], 1e-3 * (v - start)]), start,
-                        jac=lambda v: np.vstack([gap_jacobian(v), pull]), bounds=(bounds[:, 0], bounds[:, 1]))
+    pull = 1e-3  # a faint pull towards the start, residual and Jacobian alike
+    fit = least_squares(lambda v: np.concatenate([gaps(v[None])[0], pull * (v - start)]), start,
+                        jac=lambda v: np.vstack([gap_jacobian(v), pull * np.eye(len(v))]),
+                        bounds=(bounds[:, 0], bounds[:, 1]))
     # Then without the pull towards the start, so that the tips meet to rounding.
     fit = least_squares(lambda v: gaps(v[None])[0], fit.x, jac=gap_jacobian, bounds=(bounds[:, 0], bounds[:, 1]),
                         xtol=1e-12, ftol=1e-12, gtol=1e-12)
